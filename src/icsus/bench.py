@@ -255,6 +255,44 @@ def _road() -> dict:
     }
 
 
+def explore_update_ms(repeats: int = 7) -> dict:
+    """``explore_update_ms``: one slider update of :class:`icsus.explore.Explorer` (the set
+    re-validated, modes with their AD sensitivities, road FRF, spectral ride, the three
+    responses, the page's tables and figures), median of ``repeats`` over k1 (k for the
+    interconnected layout) on ``sport``, for each linear layout and wheel model: wall time, and
+    the process's CPU time (what the wall time is on an idle core; on a loaded machine the wall
+    time is larger). The figures are the slowest layout's. Target <= 100 ms on 2 cores. Empty
+    when ipywidgets (the explore extra) is not installed."""
+    try:
+        import ipywidgets  # noqa: F401
+    except ImportError:  # pragma: no cover - the explore extra
+        return {}
+    from .explore import LAYOUTS, Explorer
+
+    wall, cpu = {}, {}
+    for name in LAYOUTS:
+        for wheels in ("rigid", "tyred"):
+            ex = Explorer(params="sport", model=name, wheels=wheels)
+            key = "k" if name == "interconnected" else "k1"
+            k0 = ex.params[key]
+            w, c = [], []
+            for i in range(repeats):
+                t0, c0 = time.perf_counter(), time.process_time()
+                ex.set(**{key: k0 * (1.0 + 0.01 * (i % 2 + 1))})
+                w.append(time.perf_counter() - t0)
+                c.append(time.process_time() - c0)
+            wall[f"{name}/{wheels}"] = 1e3 * float(np.median(w))
+            cpu[f"{name}/{wheels}"] = 1e3 * float(np.median(c))
+    print(f"\nexplorer: one slider update (median of {repeats})   wall [ms]   CPU [ms]")
+    for k in wall:
+        print(f"  {k:<40} {wall[k]:8.1f} {cpu[k]:10.1f}")
+    return {
+        "explore_update_ms": max(wall.values()),
+        "explore_update_cpu_ms": max(cpu.values()),
+        "explore_update_ms_by_model": wall,
+    }
+
+
 def main() -> int:
     ps = builtin("sport")
     man = maneuver("traction-step", duration=20.0, n_samples=2001)
@@ -267,6 +305,7 @@ def main() -> int:
     lin = {name: _linear(ps, man, rng, name) for name in ("interconnected", "hybrid")}
     ex = _exact(ps, man, rng)
     road = _road()
+    explore = explore_update_ms()
     naive_s = float(np.mean([r["naive_s"] for r in lin.values()]))
     lin_wall = float(np.mean([r["wall"] for r in lin.values()]))
     print(
@@ -286,6 +325,7 @@ def main() -> int:
                 "compiled_tol": ex["compiled_tol"],
                 "exact_wall_s_by_variants": {str(k): v for k, v in ex["per_n"].items()},
                 **road,
+                **explore,
             }
         )
     )

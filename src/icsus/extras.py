@@ -31,6 +31,10 @@ EXTRAS: dict[str, tuple[str, dict[str, str]]] = {
             "SALib": "SALib",
         },
     ),
+    "explore": (
+        "icsus explore",
+        {"ipywidgets": "ipywidgets", "voila": "voila", "nbformat": "nbformat"},
+    ),
 }
 
 

@@ -181,26 +181,27 @@ class FRF:
 
 
 def _input_columns(
-    ss: StateSpace, name: str, s: complex, wheelbase: float | None, v: float | None
+    ss: StateSpace, name: str, s: np.ndarray, wheelbase: float | None, v: float | None
 ) -> np.ndarray:
-    """The complex input direction du for ``name`` at Laplace variable ``s``."""
-    col = np.zeros(len(ss.input_names), dtype=complex)
+    """The complex input directions du for ``name`` at the Laplace variables ``s``, (n_s, n_u)."""
+    s = np.asarray(s, dtype=complex)
+    col = np.zeros((s.size, len(ss.input_names)), dtype=complex)
     idx = {n: i for i, n in enumerate(ss.input_names)}
 
-    def road(wheel: str, gain: complex) -> None:
-        col[idx[f"zr{wheel}"]] += gain
-        col[idx[f"zr{wheel}dot"]] += s * gain
+    def road(wheel: str, gain: np.ndarray) -> None:
+        col[:, idx[f"zr{wheel}"]] += gain
+        col[:, idx[f"zr{wheel}dot"]] += s * gain
 
     if name in ("zr1", "zr2") and f"{name}dot" in idx:
-        road(name[-1], 1.0)
+        road(name[-1], np.ones(s.size))
     elif name == "road":
         if "zr1" not in idx:
             raise IcsusError(f"model {ss.model!r} has no road input")
-        delay = 1.0 if v is None else cmath.exp(-s * wheelbase / v)
-        road("1", 1.0)
+        delay = np.ones(s.size) if v is None else np.exp(-s * wheelbase / v)
+        road("1", np.ones(s.size))
         road("2", delay)
     elif name in idx:
-        col[idx[name]] = 1.0
+        col[:, idx[name]] = 1.0
     else:
         raise IcsusError(
             f"model {ss.model!r} has no input {name!r}; choose from {', '.join(ss.input_names + ('road',))}"
@@ -266,19 +267,19 @@ def frf(
     if not inputs or not out_idx:
         raise IcsusError("frf needs at least one input and one output")
     n = ss.A.shape[0]
-    H = np.empty((len(out_idx), len(inputs), f.size), dtype=complex)
     C, D = ss.C[out_idx], ss.D[out_idx]
-    for k, fk in enumerate(f):
-        s = 2j * math.pi * fk
-        U = np.column_stack([_input_columns(ss, name, s, wheelbase, v) for name in inputs])
-        M = s * np.eye(n) - ss.A
-        try:
-            X = np.linalg.solve(M, ss.B @ U)
-        except np.linalg.LinAlgError:
-            raise IcsusError(
-                f"model {ss.model!r} has a pole at {fk:g} Hz (a rigid-body mode at 0 Hz): no finite response there"
-            ) from None
-        H[:, :, k] = C @ X + D @ U
+    s_all = 2j * math.pi * f
+    # every frequency in one batched solve: (nf, n, n) systems, (nf, n_in) input directions
+    U = np.stack([_input_columns(ss, name, s_all, wheelbase, v) for name in inputs], axis=2)
+    M = s_all[:, None, None] * np.eye(n) - ss.A
+    try:
+        X = np.linalg.solve(M, ss.B @ U)
+    except np.linalg.LinAlgError:
+        k = next(k for k in range(f.size) if np.linalg.matrix_rank(M[k]) < n)
+        raise IcsusError(
+            f"model {ss.model!r} has a pole at {f[k]:g} Hz (a rigid-body mode at 0 Hz): no finite response there"
+        ) from None
+    H = np.ascontiguousarray((C @ X + D @ U).transpose(1, 2, 0))
     unit_in = {n: ("m" if n in ROAD_INPUTS else ss.units.get(n, "-")) for n in inputs}
     units = {(o, n): f"{ss.units.get(o, '-')}/{unit_in[n]}" for o in outputs for n in inputs}
     return FRF(f=f, H=H, inputs=inputs, outputs=tuple(outputs), units=units, model=ss.model)

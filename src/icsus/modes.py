@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any
 
 import casadi as ca
@@ -216,8 +217,10 @@ class ModalSensitivities:
 # linearization (CasADi AD)
 
 
+@lru_cache(maxsize=32)
 def _jacobians(model: Model) -> ca.Function:
-    """``(x, u, p) -> (f, A = df/dx, df/dp, dvec(A)/dx, dvec(A)/dp)``; A column-major."""
+    """``(x, u, p) -> (f, A = df/dx, df/dp, dvec(A)/dx, dvec(A)/dp)``; A column-major (built
+    once per model: a live explorer asks for the modes on every slider move)."""
     x = ca.SX.sym("x", model.nx)
     u = ca.SX.sym("u", model.nu)
     p = ca.SX.sym("p", model.np)

@@ -1,0 +1,1085 @@
+"""Live exploration of any parameter set and layout: sliders, modes, road FRF, ride, responses, AD sensitivities.
+
+:class:`Explorer` is an ipywidgets application (``pip install 'icsus[explore]'``) for a notebook,
+and the page that ``icsus explore`` serves in a browser (Voila). Every number it shows comes from
+the functions the command line calls: :func:`icsus.modes.modes` (``icsus modes``),
+:func:`icsus.linear.frf` (``icsus frf``), :func:`icsus.ride.ride_spectral` (``icsus ride``),
+:func:`icsus.simulate.simulate` (``icsus simulate``), :func:`icsus.modes.mode_sensitivities`
+and :func:`icsus.sensitivity.sensitivity` (``icsus sensitivity``), on the parameter set that
+:meth:`icsus.params.ParameterSet.with_values` (the pipeline of ``--set``) makes from the
+sliders. The sliders' limits come from the parameter contract (:data:`icsus.params.PARAMETER_SPECS`
+and :data:`icsus.params.CHECKS`): a slider never leaves a parameter's valid range.
+
+The programmatic API drives it without a browser::
+
+    ex = Explorer(params="sport", model="hybrid", wheels="tyred")
+    ex.set(k1=150e3)                      # or ex.set(k1="150 N/mm")
+    ex.state["modes"][0]["wn_hz"]         # the first mode's natural frequency, Hz
+    ex.save("my_bike.toml")               # the set as an annotated parameter file
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .errors import IcsusError, MissingExtraError, ParameterError, SimulationError
+from .model import Model
+from .model import model as load_model
+from .params import (
+    CHECKS,
+    PARAMETER_SPECS,
+    SPROCKET_NAMES,
+    ParameterSet,
+    check_values,
+    derived_names,
+)
+
+__all__ = [
+    "GROUPS",
+    "LAYOUTS",
+    "RESPONSES",
+    "RESPONSE_METRICS",
+    "SliderSpec",
+    "slider_specs",
+    "LayoutResult",
+    "analyse",
+    "response",
+    "metric_names",
+    "Explorer",
+]
+
+#: The layouts the explorer offers (the corrected ones ``icsus params check`` reports).
+LAYOUTS = ("interconnected", "conventional", "hybrid")
+
+#: Slider groups, in the order of what ``icsus params check`` reports from them: the masses
+#: behind the frequencies, the geometry of the equilibrium condition d1 L1/r1 = d2 L2/r2 and of
+#: anti-squat/anti-dive, the springs and dampers behind the wheel rates, the tyres, the chain
+#: drive's sprockets (anti-squat) and the rider's seat (comfort). A model parameter in no group
+#: lands in "other".
+# fmt: off
+GROUPS: dict[str, tuple[str, ...]] = {
+    "masses and inertia (frequencies)": ("m", "I", "m1", "m2"),
+    "geometry (equilibrium condition, anti-squat, anti-dive)": (
+        "L1", "L2", "H", "l1", "l2", "alpha1", "alpha2", "d1", "d2", "r1", "r2", "h1", "h2",
+        "rho1", "rho2", "xp1", "zp1", "xp2", "zp2",
+    ),
+    "springs and dampers (wheel rates)": ("k", "c", "k1", "c1", "k2", "c2"),
+    "tyres": ("kt1", "ct1", "kt2", "ct2"),
+    "chain drive (anti-squat)": SPROCKET_NAMES,
+    "seat (comfort)": ("x_seat", "z_seat"),
+}
+# fmt: on
+
+#: The responses shown: manoeuvre name -> (settings, duration [s]) of :func:`icsus.maneuver`.
+RESPONSES: dict[str, tuple[dict[str, Any], float]] = {
+    "traction-step": ({}, 3.0),
+    "braking": ({}, 3.0),
+    "bump": ({"height": 0.05, "length": 0.5, "v": 10.0}, 2.0),
+}
+_DT = 0.01  # response output grid [s]
+
+#: Response metrics offered for the AD sensitivities (through CVODES, as ``icsus sensitivity``).
+RESPONSE_METRICS = (
+    ("braking", "peak_abs_theta"),
+    ("braking", "min_R1"),
+    ("traction-step", "peak_abs_theta"),
+    ("traction-step", "min_R2"),
+    ("bump", "peak_abs_theta"),
+)
+_MODAL_FIGURES = ("wn_hz", "damping_ratio")
+
+# the scale of a slider for a parameter whose value is 0, by SI unit (half the slider's span)
+_ZERO_SPAN = {"m": 0.1, "rad": 0.2, "N/m": 1e5, "N*s/m": 1e4, "kg": 10.0, "kg*m**2": 10.0}
+_FRF_F = np.geomspace(0.3, 30.0, 200)
+_FRF_OUTPUTS = ("y", "theta")
+
+
+# --------------------------------------------------------------------------------------------
+# sliders from the parameter contract
+
+
+@dataclass(frozen=True)
+class SliderSpec:
+    """One slider: a parameter of the model with its metadata and its range.
+
+    Attributes
+    ----------
+    name, group, unit, description, check : str
+        From :data:`icsus.params.PARAMETER_SPECS` (unit SI, pint syntax) and :data:`GROUPS`.
+    value : float
+        The set's value (SI).
+    lo, hi : float
+        The slider's ends: around ``value`` (0 to 2x for a parameter that may be 0, half to 1.5x
+        for one that must be positive, +-0.5x otherwise), pulled inside the parameter's valid
+        range (:data:`icsus.params.CHECKS`) and checked by :func:`icsus.params.check_values`.
+    """
+
+    name: str
+    group: str
+    unit: str
+    description: str
+    check: str
+    value: float
+    lo: float
+    hi: float
+
+    @property
+    def step(self) -> float:
+        return (self.hi - self.lo) / 400.0
+
+
+def _group_of(name: str) -> str:
+    return next((g for g, names in GROUPS.items() if name in names), "other")
+
+
+def _range(name: str, value: float) -> tuple[float, float]:
+    spec = PARAMETER_SPECS[name]
+    ok = CHECKS[spec.check][0]
+    if value == 0.0:
+        half = _ZERO_SPAN.get(spec.unit, 1.0)
+    else:
+        half = abs(value) * (1.0 if spec.check == "nonnegative" else 0.5)
+    lo, hi = value - half, value + half
+    for _ in range(64):  # pull each end towards the (valid) value until the contract accepts it
+        if ok(lo) and not (spec.check == "positive" and lo <= 0.0):
+            break
+        lo = 0.5 * (lo + value) if lo != value else value
+    for _ in range(64):
+        if ok(hi):
+            break
+        hi = 0.5 * (hi + value)
+    if spec.check == "nonnegative":
+        lo = max(lo, 0.0)
+    check_values(name, [lo, hi], "slider")
+    return float(lo), float(hi)
+
+
+def slider_specs(model: Model, params: ParameterSet) -> list[SliderSpec]:
+    """The sliders of ``model`` on ``params``: its parameters that the set gives.
+
+    Left out: ``g``; derived defaults (``r1 = l1 cos alpha1``, the exact pivots...), which
+    follow the values they derive from as in every route; the sprocket geometry of a shaft
+    drive (the chain's zero case, which enters no result).
+    """
+    derived = set(derived_names(params))
+    out = []
+    for name in model.parameter_names:
+        if name == "g" or name in derived or name not in params:
+            continue
+        if params.drive == "shaft" and name in SPROCKET_NAMES:
+            continue
+        spec = PARAMETER_SPECS[name]
+        v = float(params[name])
+        lo, hi = _range(name, v)
+        out.append(
+            SliderSpec(name, _group_of(name), spec.unit, spec.description, spec.check, v, lo, hi)
+        )
+    order = list(GROUPS) + ["other"]
+    return sorted(out, key=lambda s: order.index(s.group))
+
+
+# --------------------------------------------------------------------------------------------
+# one analysis of one layout
+
+
+def metric_names(model: Model) -> list[str]:
+    """The metrics whose AD sensitivities the explorer shows: each mode's ``wn_hz`` and
+    ``damping_ratio`` (``mode 1 wn_hz``...), then :data:`RESPONSE_METRICS` (``braking
+    peak_abs_theta``...)."""
+    n = model.nx // 2
+    modal = [f"mode {i} {fig}" for fig in _MODAL_FIGURES for i in range(1, n + 1)]
+    return modal + [f"{man} {metric}" for man, metric in RESPONSE_METRICS]
+
+
+@dataclass
+class LayoutResult:
+    """Everything the explorer shows for one layout on one parameter set.
+
+    Attributes
+    ----------
+    model : Model
+    modes : icsus.modes.ModalResult
+    frf : icsus.linear.FRF
+        Heave and pitch per metre of road height at the front wheel, the rear
+        (L1 + L2)/speed later, over 0.3-30 Hz.
+    ride : icsus.ride.RideResult or None
+        Spectral ride on the ISO 8608 class at the speed; None with ``notes["ride"]`` saying why.
+    responses : dict
+        Manoeuvre name (:data:`RESPONSES`) -> its signals and metrics (:func:`response`).
+    metric : str
+        The metric of ``sensitivity``.
+    value : float
+        Its value (Hz, 1, rad or N).
+    elasticity, gradient : dict
+        Parameter -> (p / value) d value / d p, and d value / d p in SI units.
+    notes : dict
+        What could not be computed and why (one line each).
+    """
+
+    model: Model
+    modes: Any
+    frf: Any
+    ride: Any
+    responses: dict[str, Any]
+    metric: str
+    value: float
+    elasticity: dict[str, float]
+    gradient: dict[str, float]
+    notes: dict[str, str] = field(default_factory=dict)
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready numbers: modes as ``icsus modes --json`` reports them, the ride RMS,
+        each response's peaks, the sensitivities."""
+        out: dict[str, Any] = {
+            "model": self.model.name,
+            "kinematics": self.model.kinematics,
+            "wheels": self.model.wheels,
+            "modes": [m.to_dict() for m in self.modes.modes],
+            "frf": {
+                "f_hz": self.frf.f.tolist(),
+                **{f"{o}/road": np.abs(self.frf(o, "road")).tolist() for o in self.frf.outputs},
+            },
+            "ride": None if self.ride is None else self.ride.to_dict()["rms"],
+            "responses": {name: _response_summary(r) for name, r in self.responses.items()},
+            "sensitivity": {
+                "metric": self.metric,
+                "value": self.value,
+                "elasticity": dict(self.elasticity),
+                "gradient": dict(self.gradient),
+            },
+            "notes": dict(self.notes),
+        }
+        return out
+
+
+def _response_summary(r: Mapping[str, np.ndarray]) -> dict[str, float]:
+    return {k: float(v) for k, v in r.items() if k.startswith(("peak_", "min_", "final_"))}
+
+
+_TRAJECTORIES: dict[tuple, Any] = {}  # (model, manoeuvre, wheelbase) -> CasADi trajectory function
+_TOL = 1e-7  # CVODES tolerance of the responses (figures and their peaks; the sweeps use 1e-10)
+
+
+def _grid_maneuver(name: str):
+    from ._engine import maneuver as on_grid
+
+    settings, duration = RESPONSES[name]
+    return on_grid(
+        name, duration=duration, n_samples=int(round(duration / _DT)) + 1, settings=settings
+    )
+
+
+def response(
+    model: Model, params: ParameterSet, name: str, start: tuple | None = None
+) -> dict[str, np.ndarray]:
+    """One response of :data:`RESPONSES`: the signals of the sweep and sensitivity engine
+    (:func:`icsus._engine.trajectory_function`: CVODES from the static equilibrium, split at the
+    inputs' kinks) on a 5 ms grid, with the metrics of :data:`icsus.metrics.METRICS` on them.
+
+    The CasADi function is built once per model and manoeuvre (and wheelbase, which sets a road
+    manoeuvre's rear delay), so a slider update only integrates. ``start``: the ``(x0, J+)`` of
+    :func:`icsus._engine.run_start` when the caller has it (the same static equilibrium for
+    every manoeuvre that starts on a level road).
+
+    Returns
+    -------
+    dict
+        ``t`` [s] and every signal of :data:`icsus.metrics.SIGNALS` (SI), then the metrics
+        (``peak_abs_theta``, ``min_R1``, ...).
+    """
+    from ._engine import run_start, split_values, trajectory_function
+    from .metrics import METRICS, SIGNALS, metric_values
+
+    man = _grid_maneuver(name)
+    key = (model.name, model.kinematics, model.wheels, name)
+    if man.is_road:
+        key += (float(params["L1"]) + float(params["L2"]),)
+    F = _TRAJECTORIES.get(key)
+    if F is None:
+        if len(_TRAJECTORIES) > 64:
+            _TRAJECTORIES.clear()
+        F = _TRAJECTORIES[key] = trajectory_function(model, man, tol=_TOL, params=params)
+    p0, a0 = split_values(model, man, params)
+    x0, jp = start if start is not None else run_start(model, man, p0, params)
+    try:
+        S = np.array(F(p0, a0, x0, jp))
+    except RuntimeError as exc:
+        raise SimulationError(f"{name}: the response could not be integrated") from exc
+    if not np.isfinite(S).all():
+        raise SimulationError(f"{name}: the response is not finite")
+    out = {"t": man.time()} | {sig: S[i] for i, sig in enumerate(SIGNALS)}
+    names = [m for m, (_, red, _, _) in METRICS.items() if red != "wk_rms"]
+    out |= dict(zip(names, metric_values(S, names, man).tolist(), strict=True))
+    return out
+
+
+def _road_start(model: Model, man, params) -> dict[str, float]:
+    from ._engine import road_signals, road_start
+
+    return road_start(model, road_signals(model, man, params))
+
+
+def _modal_sensitivity(sens, metric: str, names: Sequence[str]):
+    _, k, fig = metric.split()
+    i = int(k) - 1
+    if not 0 <= i < len(sens.modes.modes):
+        raise ParameterError(f"metric {metric!r}: the model has {len(sens.modes.modes)} modes")
+    value = float(getattr(sens.modes.modes[i], fig))
+    row = getattr(sens, fig)[i]
+    return value, {n: float(row[sens.parameter_names.index(n)]) for n in names}
+
+
+def _response_sensitivity(model: Model, ps: ParameterSet, metric: str, names: Sequence[str]):
+    from ._engine import default_names
+    from .sensitivity import sensitivity
+
+    man_name, m = metric.split()
+    man = _grid_maneuver(man_name)
+    allowed = set(default_names(model, man))
+    s = sensitivity(model, ps, man, m, [n for n in names if n in allowed], tol=_TOL)
+    return s.value, dict(s.gradient)
+
+
+def analyse(
+    model: Model,
+    params: ParameterSet,
+    *,
+    road_class: str = "C",
+    speed: float = 20.0,
+    metric: str = "mode 1 wn_hz",
+    sensitivity_names: Sequence[str] | None = None,
+) -> LayoutResult:
+    """The explorer's numbers for one layout, from the functions the commands call.
+
+    Parameters
+    ----------
+    model : Model
+    params : ParameterSet
+    road_class : {"A", ..., "H"}
+        ISO 8608 class of the ride figures.
+    speed : float
+        Forward speed [m/s] of the road FRF's wheelbase delay and of the ride.
+    metric : str
+        One of :func:`metric_names`.
+    sensitivity_names : sequence of str, optional
+        Parameters to differentiate with respect to (default the sliders').
+
+    Raises
+    ------
+    IcsusError
+        The set has no static equilibrium for the model, or an input is bad (one line).
+    SimulationError
+        A response could not be integrated.
+    """
+    from ._engine import start_inputs
+    from .linear import frf, linearize
+    from .modes import mode_sensitivities, modes
+    from .numeric import parameter_vector as model_vector
+    from .ride import ride_spectral
+
+    if metric not in metric_names(model):
+        raise ParameterError(
+            f"unknown metric {metric!r}; choose one of: {', '.join(metric_names(model))}"
+        )
+    notes: dict[str, str] = {}
+    names = (
+        list(sensitivity_names)
+        if sensitivity_names is not None
+        else [s.name for s in slider_specs(model, params)]
+    )
+    if metric.startswith("mode "):
+        # the modes of icsus modes, with their exact derivatives (one linearization for both)
+        sens = mode_sensitivities(model, params)
+        res = sens.modes
+        value, grad = _modal_sensitivity(sens, metric, names)
+    else:
+        res = modes(model, params)  # icsus modes
+        value, grad = _response_sensitivity(model, params, metric, names)
+    ss = linearize(model, params)
+    fr = frf(ss, params, ["road"], list(_FRF_OUTPUTS), _FRF_F, v=float(speed))  # icsus frf
+    try:
+        ride = ride_spectral(model, params, road_class, float(speed))  # icsus ride
+    except IcsusError as exc:
+        ride, notes["ride"] = None, _one_line(exc)
+    responses = {}
+    level = None  # the start of every manoeuvre that begins at rest on a level road
+    for name in RESPONSES:
+        man = _grid_maneuver(name)
+        flat = not man.is_road or not any(_road_start(model, man, params).values())
+        if flat and level is None:
+            level = start_inputs(model, model_vector(model, params))
+        responses[name] = response(model, params, name, level if flat else None)
+    elast = {n: (float(params[n]) / value * g if value != 0 else math.nan) for n, g in grad.items()}
+    return LayoutResult(model, res, fr, ride, responses, metric, value, elast, grad, notes)
+
+
+def _one_line(exc: BaseException) -> str:
+    return (str(exc).splitlines() or [type(exc).__name__])[0]
+
+
+# --------------------------------------------------------------------------------------------
+# figures: SVG drawn here (a slider update redraws them in about a millisecond; matplotlib
+# takes tenths of a second per figure)
+
+_COLORS = {"interconnected": "#2ca02c", "conventional": "#1f77b4", "hybrid": "#d62728"}
+_W, _H = 300, 190  # one panel [px]
+_ML, _MR, _MT, _MB = 58, 10, 22, 38  # margins
+
+
+def _nice_ticks(lo: float, hi: float, log: bool) -> list[float]:
+    if log:
+        a, b = math.floor(math.log10(lo)), math.ceil(math.log10(hi))
+        step = max(1, (b - a) // 4)
+        return [
+            10.0**e
+            for e in range(a, b + 1, step)
+            if lo <= 10.0**e * (1 + 1e-9) and 10.0**e <= hi * (1 + 1e-9)
+        ]
+    if hi <= lo:
+        return [lo]
+    raw = (hi - lo) / 4
+    mag = 10 ** math.floor(math.log10(raw))
+    step = next(m * mag for m in (1, 2, 2.5, 5, 10) if m * mag >= raw)
+    first = math.ceil(lo / step) * step
+    return [first + i * step for i in range(int((hi - first) / step + 1e-9) + 1)]
+
+
+def _fmt_tick(v: float) -> str:
+    return f"{v:.3g}" if v != 0 else "0"
+
+
+def _panel(x0: float, y0: float, series, *, logx=False, logy=False, xlabel="", ylabel="", title=""):
+    """One panel's SVG elements: ``series`` is a list of ``(x, y, colour, label)``."""
+    xs = np.concatenate([np.asarray(s[0], float) for s in series])
+    ys = np.concatenate([np.asarray(s[1], float) for s in series])
+    ok = np.isfinite(xs) & np.isfinite(ys)
+    if logx:
+        ok &= xs > 0
+    if logy:
+        ok &= ys > 0
+    if not ok.any():
+        return [f"<text x='{x0 + _W / 2}' y='{y0 + _H / 2}' text-anchor='middle'>no data</text>"]
+    xlo, xhi = float(xs[ok].min()), float(xs[ok].max())
+    ylo, yhi = float(ys[ok].min()), float(ys[ok].max())
+    if yhi - ylo <= 1e-12 * max(abs(yhi), 1e-300):
+        pad = abs(yhi) * 0.1 or 1.0
+        ylo, yhi = ylo - pad, yhi + pad
+    if not logy:
+        pad = 0.05 * (yhi - ylo)
+        ylo, yhi = ylo - pad, yhi + pad
+    fx = np.log10 if logx else (lambda v: v)
+    fy = np.log10 if logy else (lambda v: v)
+    ax0, ax1, ay0, ay1 = fx(xlo), fx(xhi), fy(ylo), fy(yhi)
+    pw, ph = _W - _ML - _MR, _H - _MT - _MB
+    if ax1 == ax0:
+        ax1 = ax0 + 1.0
+
+    def px(v):
+        return x0 + _ML + (fx(v) - ax0) / (ax1 - ax0) * pw
+
+    def py(v):
+        return y0 + _MT + ph - (fy(v) - ay0) / (ay1 - ay0) * ph
+
+    el = [
+        f"<rect x='{x0 + _ML}' y='{y0 + _MT}' width='{pw}' height='{ph}' fill='none' stroke='#888'/>",
+        f"<text x='{x0 + _ML + pw / 2}' y='{y0 + 14}' text-anchor='middle' font-size='11'>{_esc(title)}</text>",
+        f"<text x='{x0 + _ML + pw / 2}' y='{y0 + _H - 6}' text-anchor='middle' font-size='10'>{_esc(xlabel)}</text>",
+        f"<text transform='translate({x0 + 11},{y0 + _MT + ph / 2}) rotate(-90)' text-anchor='middle' font-size='10'>{_esc(ylabel)}</text>",
+    ]
+    for t in _nice_ticks(xlo, xhi, logx):
+        X = px(t)
+        el.append(
+            f"<line x1='{X:.1f}' y1='{y0 + _MT}' x2='{X:.1f}' y2='{y0 + _MT + ph}' stroke='#ddd'/>"
+        )
+        el.append(
+            f"<text x='{X:.1f}' y='{y0 + _MT + ph + 12}' text-anchor='middle' font-size='9'>{_fmt_tick(t)}</text>"
+        )
+    for t in _nice_ticks(ylo, yhi, logy):
+        Y = py(t)
+        el.append(
+            f"<line x1='{x0 + _ML}' y1='{Y:.1f}' x2='{x0 + _ML + pw}' y2='{Y:.1f}' stroke='#ddd'/>"
+        )
+        el.append(
+            f"<text x='{x0 + _ML - 3}' y='{Y + 3:.1f}' text-anchor='end' font-size='9'>{_fmt_tick(t)}</text>"
+        )
+    for k, (x, y, colour, label) in enumerate(series):
+        x, y = np.asarray(x, float), np.asarray(y, float)
+        keep = (
+            np.isfinite(x)
+            & np.isfinite(y)
+            & ((x > 0) if logx else True)
+            & ((y > 0) if logy else True)
+        )
+        X, Y = np.round(px(x[keep]), 1).tolist(), np.round(py(y[keep]), 1).tolist()
+        pts = " ".join(f"{a},{b}" for a, b in zip(X, Y, strict=True))
+        el.append(
+            f"<polyline fill='none' stroke='{colour}' stroke-width='1.5' points='{pts}'>"
+            f"<title>{_esc(label)}</title></polyline>"
+        )
+        if label:
+            el.append(
+                f"<text x='{x0 + _ML + pw - 4}' y='{y0 + _MT + 12 + 11 * k}' text-anchor='end' "
+                f"font-size='9' fill='{colour}'>{_esc(label)}</text>"
+            )
+    return el
+
+
+def _svg(panels: list[list[str]], ncols: int, css: str) -> str:
+    nrows = -(-len(panels) // ncols)
+    body = "".join("".join(p) for p in panels)
+    return (
+        f"<svg class='{css}' xmlns='http://www.w3.org/2000/svg' width='{ncols * _W}' "
+        f"height='{nrows * _H}' font-family='sans-serif'>{body}</svg>"
+    )
+
+
+def frf_figure(results: Mapping[str, LayoutResult]) -> str:
+    """Road FRF magnitudes of heave and pitch, one line per layout, as SVG."""
+    panels = []
+    for j, o in enumerate(_FRF_OUTPUTS):
+        unit = next(iter(results.values())).frf.units[(o, "road")]
+        series = [
+            (r.frf.f, np.abs(r.frf(o, "road")), _COLORS.get(n, "#555"), n)
+            for n, r in results.items()
+        ]
+        panels.append(
+            _panel(j * _W, 0, series, logx=True, logy=True, xlabel="frequency f [Hz]",
+                   ylabel=f"|{o}/road| [{unit}]", title=f"road FRF: {o}")
+        )  # fmt: skip
+    return _svg(panels, 2, "icsus-frf-svg")
+
+
+def response_figure(results: Mapping[str, LayoutResult]) -> str:
+    """Pitch and front wheel load under each response manoeuvre, one line per layout, as SVG."""
+    panels = []
+    for j, man in enumerate(RESPONSES):
+        for i, (sig, label, scale) in enumerate(
+            (("theta", "pitch θ [deg]", 180 / math.pi), ("R1", "R1 [N]", 1.0))
+        ):
+            series = [
+                (
+                    r.responses[man]["t"],
+                    r.responses[man][sig] * scale,
+                    _COLORS.get(n, "#555"),
+                    n if i == 0 else "",
+                )
+                for n, r in results.items()
+            ]
+            panels.append(
+                _panel(
+                    j * _W,
+                    i * _H,
+                    series,
+                    xlabel="t [s]",
+                    ylabel=label,
+                    title=man if i == 0 else "",
+                )
+            )
+    return _svg(panels, len(RESPONSES), "icsus-responses-svg")
+
+
+def tornado_figure(result: LayoutResult, top: int = 10) -> str:
+    """Elasticities of the chosen metric, largest on top: the bar's sign says which way moving
+    a slider up moves the metric, its length how strongly (per cent per per cent), as SVG."""
+    el = {n: v for n, v in result.elasticity.items() if math.isfinite(v)}
+    names = sorted(el, key=lambda n: -abs(el[n]))[:top]
+    w, row = 420, 18
+    h = 40 + row * max(len(names), 1)
+    big = max((abs(el[n]) for n in names), default=1.0) or 1.0
+    mid, half = 70 + (w - 80) / 2, (w - 90) / 2
+    parts = [
+        f"<text x='{w / 2}' y='14' text-anchor='middle' font-size='11'>"
+        f"elasticity (p/q) dq/dp of {_esc(result.metric)} = {result.value:.5g}</text>",
+        f"<line x1='{mid}' y1='22' x2='{mid}' y2='{h - 14}' stroke='#000'/>",
+    ]
+    for k, n in enumerate(names):
+        v = el[n]
+        y = 26 + k * row
+        length = abs(v) / big * half
+        x = mid if v >= 0 else mid - length
+        colour = "#d62728" if v > 0 else "#1f77b4"
+        parts.append(
+            f"<rect x='{x:.1f}' y='{y}' width='{max(length, 0.5):.1f}' height='{row - 4}' fill='{colour}'>"
+            f"<title>{_esc(n)}: {v:+.4g}</title></rect>"
+        )
+        parts.append(f"<text x='4' y='{y + 11}' font-size='10'>{_esc(n)}</text>")
+        tx = x + length + 3 if v >= 0 else x - 3
+        anchor = "start" if v >= 0 else "end"
+        parts.append(
+            f"<text x='{tx:.1f}' y='{y + 11}' font-size='9' text-anchor='{anchor}'>{v:+.3g}</text>"
+        )
+    parts.append(
+        f"<text x='{w / 2}' y='{h - 2}' text-anchor='middle' font-size='9'>red: raising the slider "
+        "raises the metric; blue: lowers it</text>"
+    )
+    return (
+        f"<svg class='icsus-tornado-svg' xmlns='http://www.w3.org/2000/svg' width='{w}' height='{h}' "
+        f"font-family='sans-serif'>{''.join(parts)}</svg>"
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# the explorer
+
+
+def _load(
+    params: str | ParameterSet, required: Sequence[str], drive: str | None, overrides: Sequence[str]
+):
+    """The set and its label, through the loader of ``--params``/``--set``/``--drive``."""
+    from .cli.common import load_param_spec
+
+    if isinstance(params, ParameterSet):
+        if overrides or drive:
+            raise ParameterError(
+                "overrides and drive apply to a set named by file or built-in name"
+            )
+        return params, "a ParameterSet from Python"
+    if not isinstance(params, str):
+        raise ParameterError(
+            f"params {params!r}: give a built-in set name, a file or a ParameterSet"
+        )
+    label = "; ".join([params, *(f"--set {o}" for o in overrides)])
+    return load_param_spec(params, list(overrides), list(required), drive), label
+
+
+class Explorer:
+    """Sliders over a parameter set, and the layout's modes, road FRF, ride, responses and
+    AD sensitivities, recomputed on every change.
+
+    Parameters
+    ----------
+    params : str or ParameterSet
+        A built-in set name or a parameter file (as ``--params``), or a set.
+    model : str
+        The layout: one of :data:`LAYOUTS`.
+    kinematics, wheels : str
+        As ``--kinematics``, ``--wheels``.
+    compare : sequence of str
+        Layouts shown side by side with ``model`` on the same parameters.
+    road_class : str
+        ISO 8608 class of the ride figures (default C).
+    speed : float
+        Forward speed [m/s] (default 20).
+    metric : str
+        The metric of the tornado chart, one of :func:`metric_names` (default ``mode 1 wn_hz``).
+    drive : {"chain", "shaft"}, optional
+        As ``--drive``.
+    overrides : sequence of str
+        ``--set`` strings (``"k=50 N/mm"``) applied to a set named by file or built-in name.
+
+    Attributes
+    ----------
+    params : ParameterSet
+        The current set (what the sliders say, when valid).
+    sliders : dict
+        Name -> :class:`SliderSpec` of the sliders, with the set's bounds.
+    widget : ipywidgets.Widget
+        The page; a notebook displays the explorer itself.
+    """
+
+    def __init__(
+        self,
+        params: str | ParameterSet = "sport",
+        model: str = "hybrid",
+        kinematics: str = "linear",
+        wheels: str = "rigid",
+        *,
+        compare: Sequence[str] = (),
+        road_class: str = "C",
+        speed: float = 20.0,
+        metric: str = "mode 1 wn_hz",
+        drive: str | None = None,
+        overrides: Sequence[str] = (),
+    ) -> None:
+        try:
+            import ipywidgets  # noqa: F401
+        except ImportError:
+            raise MissingExtraError(
+                "icsus.explore.Explorer needs ipywidgets: pip install 'icsus[explore]'"
+            ) from None
+        self.kinematics, self.wheels = kinematics, wheels
+        self._model = load_model(model, kinematics, wheels)
+        if model not in LAYOUTS:
+            raise ParameterError(f"model {model!r}: the explorer offers {', '.join(LAYOUTS)}")
+        base, self.label = _load(params, self._model.parameter_names, drive, overrides)
+        self._base = base
+        self.params = base
+        self.sliders = {s.name: s for s in slider_specs(self._model, base)}
+        self.road_class, self.speed, self.metric = road_class, float(speed), metric
+        self.compare = self._check_compare(compare)
+        self.error: str | None = None
+        self.results: dict[str, LayoutResult] = {}
+        self._results_params = base
+        self._values = {n: s.value for n, s in self.sliders.items()}
+        self._syncing = False
+        self._build_widgets()
+        self._update()
+        if self.error is not None:  # the starting set itself: no last good result to keep
+            raise IcsusError(self.error)
+
+    # ---- programmatic API ---------------------------------------------------------------
+
+    @property
+    def model(self) -> Model:
+        return self._model
+
+    def _check_compare(self, compare: Sequence[str]) -> tuple[str, ...]:
+        if isinstance(compare, str):
+            compare = (compare,)
+        for name in compare:
+            if name not in LAYOUTS:
+                raise ParameterError(f"compare {name!r}: choose from {', '.join(LAYOUTS)}")
+        return tuple(n for n in compare if n != self._model.name)
+
+    def set(self, **values: Any) -> Explorer:
+        """Change parameters (SI numbers or unit strings, as ``--set``) and recompute.
+
+        A name the sliders do not have, or a value outside its valid range, raises
+        :class:`icsus.errors.ParameterError` (a slider cannot make either). A combination that
+        the models refuse (no static equilibrium, overlapping sprockets...) sets :attr:`error`
+        to the one-line reason and keeps the last good results.
+        """
+        from .params import _convert  # the one conversion of --set strings
+
+        new = {}
+        for name, v in values.items():
+            if name not in self.sliders:
+                if name in PARAMETER_SPECS:
+                    raise ParameterError(
+                        f"{name}: not a slider of {self._model.name} on {self.label} "
+                        f"(sliders: {', '.join(self.sliders)})"
+                    )
+                raise ParameterError(f"unknown parameter {name!r}")
+            x = _convert(name, v, "set")
+            check_values(name, x, "set")
+            new[name] = x
+        self._values.update(new)
+        self._sync_sliders(new)
+        self._update()
+        return self
+
+    def configure(
+        self,
+        *,
+        road_class: str | None = None,
+        speed: float | None = None,
+        metric: str | None = None,
+        compare: Sequence[str] | None = None,
+    ) -> Explorer:
+        """Change the road class, speed, sensitivity metric or the layouts compared, and recompute."""
+        if road_class is not None:
+            self.road_class = road_class
+        if speed is not None:
+            self.speed = float(speed)
+        if metric is not None:
+            if metric not in metric_names(self._model):
+                raise ParameterError(
+                    f"unknown metric {metric!r}; choose one of: {', '.join(metric_names(self._model))}"
+                )
+            self.metric = metric
+        if compare is not None:
+            self.compare = self._check_compare(compare)
+        self._sync_controls()
+        self._update()
+        return self
+
+    @property
+    def state(self) -> dict[str, Any]:
+        """What the page shows, as JSON-ready numbers.
+
+        ``values`` are the sliders' values; ``error`` the one-line reason the last change was
+        refused (None when valid), in which case ``modes``, ``ride``, ... are the last good
+        results and ``result_values`` the values they belong to.
+        """
+        main = self.results[self._model.name].summary()
+        return {
+            "params": self.label,
+            "model": self._model.name,
+            "kinematics": self._model.kinematics,
+            "wheels": self._model.wheels,
+            "road_class": self.road_class,
+            "speed_mps": self.speed,
+            "values": dict(self._values),
+            "result_values": {n: float(self._results_params[n]) for n in self.sliders},
+            "error": self.error,
+            **{k: v for k, v in main.items() if k not in ("model", "kinematics", "wheels")},
+            "compare": {n: r.summary() for n, r in self.results.items() if n != self._model.name},
+        }
+
+    def save(self, path: str, *, force: bool = False) -> str:
+        """Write the current (valid) set as an annotated TOML parameter file, as ``icsus params
+        new`` writes one; returns the path. Refuses an existing file unless ``force``."""
+        import os
+
+        from .checkup import template
+        from .io import atomic_write_text, safe_file_target
+
+        path = os.fspath(path)
+        if not path.lower().endswith(".toml"):
+            raise IcsusError(f"{path}: the explorer saves a .toml parameter file")
+        if os.path.lexists(path) and not force:
+            raise IcsusError(f"{path} exists; tick 'replace' (force=True) to replace it")
+        ps = self._results_params  # the last valid set: what the figures show
+        changed = {n: ps[n] for n in self.sliders if n in self._base and ps[n] != self._base[n]}
+        sources = dict(ps.sources)
+        for n in changed:
+            sources[n] = f"icsus explore: moved from {self._base[n]!r} ({self._base.sources[n]})"
+        ps = ParameterSet(dict(ps), sources)
+        what = ", ".join(f"{n}={v!r}" for n, v in changed.items()) or "no change"
+        text = template(ps, f"{self.label} in icsus explore ({what})", "icsus explore")
+        target = safe_file_target(path, "save")
+        os.makedirs(os.path.dirname(os.path.abspath(target)) or ".", exist_ok=True)
+        atomic_write_text(target, text)
+        return path
+
+    # ---- computation ----------------------------------------------------------------------
+
+    def _update(self) -> None:
+        try:
+            ps = self._base.with_values(**self._values)
+            results = {}
+            for name in (self._model.name, *self.compare):
+                m = (
+                    self._model
+                    if name == self._model.name
+                    else load_model(name, self.kinematics, self.wheels)
+                )
+                if not all(n in ps for n in m.parameter_names):
+                    missing = [n for n in m.parameter_names if n not in ps]
+                    raise ParameterError(f"{name} needs {', '.join(missing)}")
+                names = [n for n in self.sliders if n in m.parameter_names]
+                metric = self.metric if self.metric in metric_names(m) else "mode 1 wn_hz"
+                results[name] = analyse(
+                    m,
+                    ps,
+                    road_class=self.road_class,
+                    speed=self.speed,
+                    metric=metric,
+                    sensitivity_names=names,
+                )
+        except (IcsusError, SimulationError) as exc:
+            self.error = _one_line(exc)
+        else:
+            self.error = None
+            self.params = ps
+            self.results = results
+            self._results_params = ps
+        self._render()
+
+    # ---- widgets ------------------------------------------------------------------------
+
+    def _build_widgets(self) -> None:
+        import ipywidgets as w
+
+        self._w_sliders: dict[str, Any] = {}
+        groups: dict[str, list] = {}
+        for s in self.sliders.values():
+            sl = w.FloatSlider(
+                value=s.value,
+                min=s.lo,
+                max=s.hi,
+                step=s.step,
+                description=s.name,
+                readout_format=".5g",
+                continuous_update=False,
+                style={"description_width": "60px"},
+                layout=w.Layout(width="330px"),
+                tooltip=s.description,
+            )
+            sl.add_class(f"icsus-slider-{s.name}")
+            sl.observe(self._on_slider, names="value")
+            self._w_sliders[s.name] = sl
+            unit = w.HTML(f"<span title='{_esc(s.description)}'>{_esc(s.unit)}</span>")
+            groups.setdefault(s.group, []).append(w.HBox([sl, unit]))
+        boxes = [w.VBox(rows) for rows in groups.values()]
+        acc = w.Accordion(children=boxes, titles=tuple(groups))
+        acc.selected_index = (
+            list(groups).index("springs and dampers (wheel rates)")
+            if ("springs and dampers (wheel rates)" in groups)
+            else 0
+        )
+        self._w_road = w.Dropdown(
+            options=list("ABCDEFGH"), value=self.road_class, description="ISO 8608"
+        )
+        self._w_speed = w.BoundedFloatText(
+            value=self.speed, min=1.0, max=100.0, step=1.0, description="speed m/s"
+        )
+        self._w_metric = w.Dropdown(
+            options=metric_names(self._model), value=self.metric, description="tornado of"
+        )
+        self._w_compare = w.SelectMultiple(
+            options=[n for n in LAYOUTS if n != self._model.name],
+            value=self.compare,
+            description="side by side",
+            rows=2,
+        )
+        for c in (self._w_road, self._w_speed, self._w_metric, self._w_compare):
+            c.observe(self._on_control, names="value")
+        self._w_status = w.HTML()
+        self._w_status.add_class("icsus-status")
+        self._w_modes = w.HTML()
+        self._w_modes.add_class("icsus-modes")
+        self._w_ride = w.HTML()
+        self._w_ride.add_class("icsus-ride")
+        self._w_frf = w.HTML()
+        self._w_frf.add_class("icsus-frf")
+        self._w_resp = w.HTML()
+        self._w_resp.add_class("icsus-responses")
+        self._w_tornado = w.HTML()
+        self._w_tornado.add_class("icsus-tornado")
+        self._w_path = w.Text(value="explored.toml", description="file")
+        self._w_force = w.Checkbox(value=False, description="replace", indent=False)
+        self._w_save = w.Button(description="save as parameter file", icon="save")
+        self._w_save.on_click(self._on_save)
+        self._w_saved = w.HTML()
+        title = w.HTML(
+            f"<h3>icsus explore: {_esc(self._model.name)} ({self._model.kinematics} kinematics, "
+            f"{self._model.wheels} wheels), parameters {_esc(self.label)}</h3>"
+        )
+        left = w.VBox(
+            [
+                acc,
+                self._w_road,
+                self._w_speed,
+                self._w_metric,
+                self._w_compare,
+                w.HBox([self._w_path, self._w_force]),
+                self._w_save,
+                self._w_saved,
+            ],
+            layout=w.Layout(width="420px"),
+        )
+        right = w.VBox(
+            [
+                self._w_status,
+                self._w_modes,
+                self._w_ride,
+                w.HBox([self._w_tornado]),
+                self._w_frf,
+                self._w_resp,
+            ]
+        )
+        self.widget = w.VBox([title, w.HBox([left, right])])
+
+    def _ipython_display_(self) -> None:
+        from IPython.display import display
+
+        display(self.widget)
+
+    def show(self):
+        """The page widget (for ``display``)."""
+        return self.widget
+
+    def _sync_sliders(self, values: Mapping[str, float]) -> None:
+        self._syncing = True
+        try:
+            for n, v in values.items():
+                self._w_sliders[n].value = v
+        finally:
+            self._syncing = False
+
+    def _sync_controls(self) -> None:
+        self._syncing = True
+        try:
+            self._w_road.value = self.road_class
+            self._w_speed.value = self.speed
+            self._w_metric.value = self.metric
+            self._w_compare.value = self.compare
+        finally:
+            self._syncing = False
+
+    def _on_slider(self, change) -> None:
+        if self._syncing:
+            return
+        name = change["owner"].description
+        self._values[name] = float(change["new"])
+        self._update()
+
+    def _on_control(self, change) -> None:
+        if self._syncing:
+            return
+        self.road_class = self._w_road.value
+        self.speed = float(self._w_speed.value)
+        self.metric = self._w_metric.value
+        self.compare = tuple(self._w_compare.value)
+        self._update()
+
+    def _on_save(self, _button) -> None:
+        try:
+            path = self.save(self._w_path.value, force=self._w_force.value)
+        except IcsusError as exc:
+            self._w_saved.value = f"<span style='color:#b00'>{_esc(_one_line(exc))}</span>"
+        else:
+            self._w_saved.value = f"wrote {_esc(path)} (check it: icsus params check {_esc(path)})"
+
+    def _render(self) -> None:
+        if self.error is None:
+            self._w_status.value = "<span style='color:#070'>valid set: results are live</span>"
+        else:
+            self._w_status.value = (
+                f"<span style='color:#b00'><b>refused:</b> {_esc(self.error)}; showing the last "
+                "valid result</span>"
+            )
+        if not self.results:
+            return
+        self._w_modes.value = _modes_html(self.results)
+        self._w_ride.value = _ride_html(self.results, self.road_class, self.speed)
+        self._w_frf.value = frf_figure(self.results)
+        self._w_resp.value = response_figure(self.results)
+        self._w_tornado.value = tornado_figure(self.results[self._model.name])
+
+
+def _esc(s: str) -> str:
+    import html
+
+    return html.escape(str(s), quote=True)
+
+
+def _modes_html(results: Mapping[str, LayoutResult]) -> str:
+    rows = []
+    for name, r in results.items():
+        coords = r.modes.coordinates
+        for i, md in enumerate(r.modes.modes, 1):
+            shape = ", ".join(f"{c} {md.shape[c]:+.3f}" for c in coords)
+            node = "-" if md.node_m is None else f"{md.node_m:+.3f}"
+            rows.append(
+                f"<tr><td>{_esc(name)}</td><td>{i}</td><td>{md.kind}</td>"
+                f"<td class='wn'>{md.wn_hz:.4f}</td><td>{md.damping_ratio:.4f}</td>"
+                f"<td>{md.damped_frequency_hz:.4f}</td><td>{md.undamped_frequency_hz:.4f}</td>"
+                f"<td>{node}</td><td>{_esc(shape)}</td></tr>"
+            )
+    head = (
+        "<tr><th>layout</th><th>mode</th><th>kind</th><th>wn [Hz]</th><th>zeta</th>"
+        "<th>f_d [Hz]</th><th>undamped [Hz]</th><th>node [m]</th><th>shape (m, rad)</th></tr>"
+    )
+    return (
+        "<b>modes</b> (wn = |s|, zeta = -Re s/|s|, as icsus modes)"
+        f"<table class='icsus-mode-table' border='1' style='border-collapse:collapse;font-size:90%'>{head}{''.join(rows)}</table>"
+    )
+
+
+def _ride_html(results: Mapping[str, LayoutResult], road_class: str, speed: float) -> str:
+    cols = ("seat_wk_accel", "seat_wd_accel_x", "R1_dlc", "R2_dlc", "travel1", "travel2")
+    head = "<tr><th>layout</th>" + "".join(f"<th>{c}</th>" for c in cols) + "</tr>"
+    rows = []
+    for name, r in results.items():
+        if r.ride is None:
+            rows.append(
+                f"<tr><td>{_esc(name)}</td><td colspan='{len(cols)}'>{_esc(r.notes.get('ride', ''))}</td></tr>"
+            )
+            continue
+        rows.append(
+            f"<tr><td>{_esc(name)}</td>"
+            + "".join(f"<td>{r.ride.rms[c]:.4g}</td>" for c in cols)
+            + "</tr>"
+        )
+    return (
+        f"<b>ride</b> on ISO 8608 class {_esc(road_class)} at {speed:g} m/s (RMS; m/s², 1, m; "
+        "as icsus ride)"
+        f"<table class='icsus-ride-table' border='1' style='border-collapse:collapse;font-size:90%'>{head}{''.join(rows)}</table>"
+    )
