@@ -70,5 +70,16 @@ shell: $(STAMP)
 bench: $(STAMP)
 	$(PY) -m icsus.bench
 
+## notebooks: execute every notebook into out/notebooks/*.ipynb with its outputs; the .py sources
+## are only read (make notebooks PARAMS=my_bike.toml runs them on your set)
+PARAMS ?= sport
+notebooks: $(STAMP)
+	$(PY) notebooks/_run.py --params $(PARAMS) --out out/notebooks
+
+## test-browser: icsus explore driven in the system Chromium (apt-get install chromium), alone
+.PHONY: test-browser
+test-browser: $(STAMP)
+	$(PY) -m pytest -q -n 0 tests/test_browser.py
+
 clean:
 	rm -rf $(VENV) out build *.egg-info src/*.egg-info

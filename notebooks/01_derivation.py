@@ -16,6 +16,13 @@
 # the stages in `derivation/` (sympy, symbols only); nothing below is typed in as a result. The
 # statements in the conclusions are printed from numbers computed here.
 
+# %% tags=["parameters"]
+PARAMS = "sport"  # a built-in set or a parameter file: the numbers the symbols are evaluated at
+
+# %% [markdown]
+# **Needs** this repository's `derivation/` folder (a checkout; it is not in the installed
+# package) and `pip install 'icsus[notebooks]'`; every other notebook runs on the installed package.
+
 # %%
 import sys
 from pathlib import Path
@@ -24,6 +31,12 @@ try:  # the derivation is importable when the repository is on the path (PYTHONP
     import derivation  # noqa: F401
 except ImportError:  # else it is the folder above this notebook's (the working directory)
     sys.path.insert(0, str(Path.cwd().resolve().parent))
+    try:
+        import derivation  # noqa: F401
+    except ImportError:
+        raise ModuleNotFoundError(
+            "notebook 01 needs the repository's derivation/ folder: run it from a checkout"
+        ) from None
 
 import pandas as pd  # noqa: E402
 import sympy as sp  # noqa: E402
@@ -196,4 +209,23 @@ print(
 )
 print(
     "  a rigid-body pitch mode, so any constant pitching moment makes the motorcycle pitch without bound."
+)
+
+# %% [markdown]
+# ## The condition on your set
+# The derived pitch-free equilibrium condition, evaluated at the values of `PARAMS`.
+
+# %%
+from icsus.params import builtin_names, load_params  # noqa: E402
+
+ps = load_params(builtin=PARAMS) if PARAMS in builtin_names() else load_params(PARAMS)
+condition = sp.numer(sp.together(eom.statics.condition))
+values = {sym: ps[str(sym)] for sym in condition.free_symbols if str(sym) in ps}
+residual = float(condition.subs(values))
+front, rear = ps["d1"] * ps["L1"] / ps["r1"], ps["d2"] * ps["L2"] / ps["r2"]
+print(f"{PARAMS}: d1*L1/r1 = {front:.6g}, d2*L2/r2 = {rear:.6g}; the derived condition's residual")
+print(
+    f"  is {residual:.3g}: the interconnected layout "
+    + ("can stand level" if abs(front - rear) <= 1e-9 * max(front, rear) else "cannot stand level")
+    + " on this set (icsus params check --solve-balance d2 balances it)."
 )

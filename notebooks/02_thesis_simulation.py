@@ -14,17 +14,22 @@
 # §5 of the thesis runs its equations in Simulink under "a constant traction force applied suddenly"
 # and shows the displacement and the pitch over 10 s (Figs 4.2, 4.4) and 20 s (Figs 4.3, 4.5),
 # concluding that "the displacement does not come back" and "the pitch proportionally increases".
-# The thesis gives no parameter values, so this notebook uses the built-in `sport` set (a
-# GSX-R1000-class machine with the thesis's interconnected suspension, every value sourced in
-# `src/icsus/data/sport.toml`). Two models are run:
+# The thesis gives no parameter values, so this notebook runs on the set named by `PARAMS`
+# (the parameters cell below; by default the built-in `sport` set, a GSX-R1000-class machine with
+# the thesis's interconnected suspension, every value sourced in `src/icsus/data/sport.toml`; a
+# set whose levers break d1 L1/r1 = d2 L2/r2 gets the d2 that balances it for the corrected
+# model, and says so). Two models are run:
 #
 # * `thesis-as-printed`: equations (36)-(37) exactly as printed, from x0 = 0 (they have no static
 #   equilibrium, as the Simulink run had none);
 # * `interconnected`: the same concept derived again (signs, preload, lever ratios, I θ̈), from
 #   its static equilibrium.
 #
-# Every statement in the conclusions is printed from numbers computed below and asserted, so a
-# change in the models that alters a conclusion fails this notebook.
+# Every statement in the conclusions is printed from numbers computed below, and each check is
+# printed as what this run shows (yes or NO), for whatever set it runs on.
+
+# %% tags=["parameters"]
+PARAMS = "sport"  # a built-in set or a parameter file
 
 # %%
 import math
@@ -36,10 +41,14 @@ import pandas as pd
 from IPython.display import Image, display
 
 from icsus import linear, thesis_figures
+from icsus.checkup import solve_balance
+from icsus.errors import EquilibriumError
 from icsus.maneuvers import maneuver
-from icsus.params import builtin
+from icsus.model import model
+from icsus.params import builtin_names, load_params
 from icsus.report import plotting
 from icsus.simulate import simulate
+from icsus.statics import equilibrium
 
 # figures go to out/ next to this notebook: Jupyter, jupytext --execute and nbclient run it with
 # its own folder as the working directory (never the filesystem root). ICSUS_NOTEBOOK_OUT, when
@@ -52,10 +61,21 @@ def show(fig, name: str) -> None:
     display(Image(filename=str(plotting.save_figure(fig, FIGS / f"{name}.png"))))
 
 
-ps = builtin("sport")
+def shows(statement: str, holds: bool) -> None:
+    """Print a check as what this run shows (on another set the answer may differ)."""
+    print(f"  {'yes' if holds else 'NO '}  {statement}")
+
+
+ps = load_params(builtin=PARAMS) if PARAMS in builtin_names() else load_params(PARAMS)
+ps_ic = ps  # the corrected interconnected layout stands level only if d1 L1/r1 = d2 L2/r2
+try:
+    equilibrium(model("interconnected"), ps)
+except EquilibriumError as exc:
+    ps_ic = solve_balance(ps, "d2")
+    print(f"{PARAMS}: {exc}; the corrected runs use d2 = {ps_ic['d2']:.6g} m, which balances it")
 step = maneuver("traction-step")
 Ft2 = step.force(ps)
-print(f"traction force Ft2 = {Ft2:g} N (the sport set's value), switched on at t = 0")
+print(f"traction force Ft2 = {Ft2:g} N (from {PARAMS}), switched on at t = 0")
 
 # %% [markdown]
 # ## The runs: 10 s and 20 s of each model
@@ -67,8 +87,9 @@ runs = {}
 for duration in (10.0, 20.0):
     for name in ("thesis-as-printed", "interconnected"):
         runs[name, duration] = simulate(
-            name, ps, step, duration=duration, dt=1e-3, on_divergence="stop"
-        )
+            name, ps if name == "thesis-as-printed" else ps_ic, step, duration=duration, dt=1e-3,
+            on_divergence="stop",
+        )  # fmt: skip
 display(
     pd.DataFrame(
         [
@@ -137,10 +158,11 @@ print(
     f"wheel loads at t = 0: R1 = {tp.R1[0]:.1f} N, R2 = {tp.R2[0]:.1f} N; weight m g = "
     f"{ps['m'] * ps['g']:.1f} N"
 )
-assert s_max > 0, "as printed the equations should have an unstable eigenvalue"
-assert abs(rate - s_max) / s_max < 0.02
-assert tp.diverged_at is not None and tp.diverged_at < 1.0
-assert abs(tp.R1[0]) < 1e-6  # no preload: nothing holds the weight up at rest
+print("what this run shows:")
+shows("as printed, the equations have an unstable (positive real) eigenvalue", s_max > 0)
+shows("the run grows at that eigenvalue's rate (within 2 %)", abs(rate - s_max) < 0.02 * abs(s_max))
+shows("the run leaves 1e6 SI units within 1 s", tp.diverged_at is not None and tp.diverged_at < 1.0)
+shows("no preload: the front wheel load is 0 at rest", abs(tp.R1[0]) < 1e-6)
 
 # %% [markdown]
 # ## What the corrected interconnected model does
@@ -165,9 +187,13 @@ print(
 print(f"1/2 thetaddot(0) t^2 at 20 s = {math.degrees(predicted):.5g} deg")
 print(f"heave: y(10 s) = {1e3 * ic10.y[-1]:.3f} mm, y(20 s) = {1e3 * ic20.y[-1]:.3f} mm")
 print(f"the pitch reaches 10 deg after {t_10deg:.3f} s")
-assert abs(ratio - 4.0) < 1e-3
-assert abs(ic20.theta[-1] - predicted) < 1e-3 * abs(predicted)
-assert abs(dy) < 1e-6
+print("what this run shows:")
+shows("theta(20 s)/theta(10 s) = 4 (pitch grows as t^2), within 1e-3", abs(ratio - 4.0) < 1e-3)
+shows(
+    "theta(20 s) = 1/2 thetaddot(0) t^2 within 0.1 %",
+    abs(ic20.theta[-1] - predicted) < 1e-3 * abs(predicted),
+)
+shows("the heave has settled by 10 s (moves < 1e-6 m to 20 s)", abs(dy) < 1e-6)
 
 # %% [markdown]
 # ## What §5 says about Figs 4.2-4.5, against every reading of the equations
@@ -176,10 +202,17 @@ assert abs(dy) < 1e-6
 # the equations as printed, two sign readings, both together, and the corrected derivation.
 
 # %%
-claims = thesis_figures.figure_claims(ps)
+claims = thesis_figures.figure_claims(ps_ic)
 print(claims.table())
-assert claims.reproducing("heave_tends_back_20s") == []
-assert "as-printed" not in claims.reproducing("plotted_in_mm")
+print("what this run shows:")
+shows(
+    "no reading reproduces Fig 4.3's heave getting back",
+    claims.reproducing("heave_tends_back_20s") == [],
+)
+shows(
+    "the as-printed reading cannot be drawn in mm",
+    "as-printed" not in claims.reproducing("plotted_in_mm"),
+)
 
 # %% [markdown]
 # ## Conclusions (printed from the numbers above)

@@ -11,7 +11,8 @@
 # %% [markdown]
 # # 3. Which parameters matter: elasticities, sweeps and Sobol indices
 #
-# Three views of the same question on the built-in `sport` set:
+# Three views of the same question on the set `PARAMS` names (the parameters cell; default the
+# built-in `sport` set):
 #
 # 1. **local** — elasticities ∂ln f/∂ln p of the modal frequencies (exact eigenvalue derivatives
 #    with CasADi AD, `icsus.modes.mode_sensitivities`) and of a braking response metric (AD through
@@ -20,7 +21,12 @@
 #    the linear models), as an xarray Dataset;
 # 3. **global** — Sobol indices over parameter ranges (`icsus.gsa`, SALib).
 #
-# The conclusions are printed from the numbers and asserted.
+# The conclusions are printed from the numbers; each check is printed as what this run shows.
+# The interconnected layout stands level only if d1 L1/r1 = d2 L2/r2: on a set that breaks it the
+# notebook uses the d2 that balances it (`icsus params check --solve-balance d2`) and says so.
+
+# %% tags=["parameters"]
+PARAMS = "sport"  # a built-in set or a parameter file
 
 # %%
 import os
@@ -32,7 +38,9 @@ from IPython.display import Image, display
 
 import icsus
 from icsus import gsa, modes, sensitivity, sweep
-from icsus.params import builtin
+from icsus.checkup import solve_balance
+from icsus.errors import EquilibriumError
+from icsus.params import builtin_names, load_params
 from icsus.report import figures, plotting
 
 # figures go to out/ next to this notebook: Jupyter, jupytext --execute and nbclient run it with
@@ -46,8 +54,19 @@ def show(path) -> None:
     display(Image(filename=str(path)))
 
 
-ps = builtin("sport")
+def shows(statement: str, holds: bool) -> None:
+    """Print a check as what this run shows (on another set the answer may differ)."""
+    print(f"  {'yes' if holds else 'NO '}  {statement}")
+
+
+ps = load_params(builtin=PARAMS) if PARAMS in builtin_names() else load_params(PARAMS)
 ic, cv = icsus.model("interconnected"), icsus.model("conventional")
+ps_ic = ps
+try:
+    icsus.equilibrium(ic, ps)
+except EquilibriumError as exc:
+    ps_ic = solve_balance(ps, "d2")
+    print(f"{PARAMS}: {exc}; the interconnected layout uses d2 = {ps_ic['d2']:.6g} m")
 
 # %% [markdown]
 # ## 1. Local: elasticities of the modal frequencies
@@ -56,7 +75,7 @@ ic, cv = icsus.model("interconnected"), icsus.model("conventional")
 
 
 # %%
-def elasticities(model, k_mode):
+def elasticities(model, k_mode, ps):
     s = modes.mode_sensitivities(model, ps)
     p = ps.vector(model.parameter_names)
     f0 = s.modes.modes[k_mode].undamped_frequency_hz
@@ -65,17 +84,21 @@ def elasticities(model, k_mode):
     return f0, el
 
 
-f_heave, el_ic = elasticities(ic, -1)
-f_low, el_cv = elasticities(cv, 0)
+f_heave, el_ic = elasticities(ic, -1, ps_ic)
+f_low, el_cv = elasticities(cv, 0, ps)
 for label, f0, el in (
     ("interconnected heave", f_heave, el_ic),
     ("conventional lowest", f_low, el_cv),
 ):
     top = sorted(el, key=lambda n: -abs(el[n]))[:5]
     print(f"{label} mode, {f0:.4f} Hz:", ", ".join(f"{n} {el[n]:+.3f}" for n in top))
-assert abs(el_ic["k"] - 0.5) < 1e-9 and abs(el_ic["m"] + 0.5) < 1e-9
-assert abs(el_ic["c"]) < 1e-9  # the undamped frequency does not depend on the damper
-assert abs(el_ic["I"]) < 1e-9  # nor on the pitch inertia: heave and pitch are uncoupled
+print("what this run shows:")
+shows(
+    "interconnected heave: elasticity +1/2 in k and -1/2 in m (the closed form)",
+    abs(el_ic["k"] - 0.5) < 1e-9 and abs(el_ic["m"] + 0.5) < 1e-9,
+)
+shows("the undamped frequency does not depend on the damper c", abs(el_ic["c"]) < 1e-9)
+shows("nor on the pitch inertia I: heave and pitch are uncoupled", abs(el_ic["I"]) < 1e-9)
 
 # %%
 names = sorted(el_cv, key=lambda n: -abs(el_cv[n]))[:10]
@@ -109,10 +132,15 @@ stiffest = s_brake.ranked()[0]
 
 # %% [markdown]
 # ## 2. A sweep: front spring and damper of the conventional layout
-# 21 × 15 variants evaluated at once by the batched evaluator.
+# 21 × 15 variants (the set's k1 from half to 1.5 times, c1 from 0.4 to 1.6 times) evaluated at
+# once by the batched evaluator.
 
 # %%
-varies = [sweep.parse_vary("k1=100e3:300e3:21"), sweep.parse_vary("c1=4e3:16e3:15")]
+k1, c1 = ps["k1"], ps["c1"]
+varies = [
+    sweep.parse_vary(f"k1={0.5 * k1!r}:{1.5 * k1!r}:21"),
+    sweep.parse_vary(f"c1={0.4 * c1!r}:{1.6 * c1!r}:15"),
+]
 ds = sweep.sweep(cv, ps, varies, brake, ["peak_abs_theta", "min_R2"])
 print(ds)
 Z = np.degrees(ds["peak_abs_theta"].transpose("c1", "k1").values)
@@ -125,7 +153,7 @@ path = figures.heatmap(
     ylabel="front damper c1 [kN·s/m]",
     zlabel="peak |θ| under braking [deg]",
     title="conventional, hard braking: peak pitch",
-    contours=[1.0, 1.5, 2.0, 2.5],
+    contours=list(np.linspace(Z.min(), Z.max(), 6)[1:-1]),
 )
 show(path)
 i, j = np.unravel_index(np.argmin(Z), Z.shape)
@@ -134,8 +162,19 @@ print(
     f"smallest peak pitch on the grid: {Z[i, j]:.3f} deg at k1 = {best_k1 / 1e3:.0f} N/mm, "
     f"c1 = {best_c1 / 1e3:.1f} kN s/m; largest {Z.max():.3f} deg"
 )
-# the sweep agrees with the local derivative: stiffer k1 lowers the peak pitch on the grid
-assert (np.diff(Z, axis=1) < 0).all() == (s_brake.elasticity["k1"] < 0)
+mono = (
+    "lowers"
+    if (np.diff(Z, axis=1) < 0).all()
+    else "raises"
+    if (np.diff(Z, axis=1) > 0).all()
+    else "moves"
+)
+print("what this run shows:")
+shows(
+    f"stiffer k1 {mono} the peak pitch everywhere on the grid, as the sign of the local "
+    f"elasticity ({s_brake.elasticity['k1']:+.3f}) says",
+    (mono == "lowers") == (s_brake.elasticity["k1"] < 0) and mono != "moves",
+)
 
 # %% [markdown]
 # ## 3. Global: Sobol indices of the braking peak pitch
@@ -213,4 +252,9 @@ print(
     f"4. On the k1-c1 grid the peak pitch ranges from {Z.min():.2f} to {Z.max():.2f} deg; the "
     f"smallest is at k1 = {best_k1 / 1e3:.0f} N/mm, c1 = {best_c1 / 1e3:.1f} kN s/m."
 )
-assert ranked[0] == stiffest or res.ST[stiffest] > 0.1
+print("what this run shows:")
+shows(
+    f"the locally most sensitive parameter ({stiffest}) also carries variance globally "
+    f"(ranked first, or ST > 0.1: ST = {res.ST[stiffest]:.2f})",
+    ranked[0] == stiffest or res.ST[stiffest] > 0.1,
+)

@@ -11,11 +11,17 @@
 # %% [markdown]
 # # 4. Design study: interconnected vs conventional vs hybrid
 #
-# The three layouts on the same `sport` motorcycle under the three things a suspension has to
+# The three layouts on the same motorcycle (the set `PARAMS` names; default the built-in `sport`
+# set) under the three things a suspension has to
 # handle: traction (the thesis's step), hard braking, and the road (a bump and an ISO 8608
 # class C random road, with ISO 2631-1 Wk-weighted comfort from `icsus.comfort`). Measured:
 # pitch, load transfer, wheel lift (a wheel load reaching zero) and comfort. The conclusions are
-# printed from the numbers and asserted.
+# printed from the numbers; each check is printed as what this run shows. The interconnected
+# layout stands level only if d1 L1/r1 = d2 L2/r2: on a set that breaks it, it gets the d2 that
+# balances it (`icsus params check --solve-balance d2`), and the notebook says so.
+
+# %% tags=["parameters"]
+PARAMS = "sport"  # a built-in set or a parameter file
 
 # %%
 import math
@@ -27,17 +33,33 @@ import pandas as pd
 from IPython.display import Image, display
 
 from icsus import comfort, modes
+from icsus.checkup import solve_balance
+from icsus.errors import EquilibriumError
 from icsus.maneuvers import maneuver
-from icsus.params import builtin
+from icsus.model import model
+from icsus.params import builtin_names, load_params
 from icsus.report import figures
 from icsus.simulate import simulate
+from icsus.statics import equilibrium
 
 # figures go to out/ next to this notebook: Jupyter, jupytext --execute and nbclient run it with
 # its own folder as the working directory (never the filesystem root). ICSUS_NOTEBOOK_OUT, when
 # set, is where they go instead (the test suite points it at a temporary folder)
 FIGS = Path(os.environ.get("ICSUS_NOTEBOOK_OUT") or Path.cwd() / "out")
 LAYOUTS = ("interconnected", "conventional", "hybrid")
-ps = builtin("sport")
+ps = load_params(builtin=PARAMS) if PARAMS in builtin_names() else load_params(PARAMS)
+sets = dict.fromkeys(LAYOUTS, ps)  # the set each layout runs on
+try:
+    equilibrium(model("interconnected"), ps)
+except EquilibriumError as exc:
+    sets["interconnected"] = solve_balance(ps, "d2")
+    print(f"{PARAMS}: {exc}; interconnected runs with d2 = {sets['interconnected']['d2']:.6g} m")
+
+
+def shows(statement: str, holds: bool) -> None:
+    """Print a check as what this run shows (on another set the answer may differ)."""
+    print(f"  {'yes' if holds else 'NO '}  {statement}")
+
 
 # %% [markdown]
 # ## The runs
@@ -50,7 +72,7 @@ cases = {
     "road": (maneuver("road", cls="C", v=20.0, seed=1), 10.0),
 }
 runs = {
-    (case, name): simulate(name, ps, man, duration=T, dt=2e-3)
+    (case, name): simulate(name, sets[name], man, duration=T, dt=2e-3)
     for case, (man, T) in cases.items()
     for name in LAYOUTS
 }
@@ -100,7 +122,7 @@ for case in ("braking", "road"):
 # %%
 freqs = {}
 for name in LAYOUTS:
-    res = modes.modes(name, ps)
+    res = modes.modes(name, sets[name])
     freqs[name] = [(m.kind, m.wn_hz, m.damping_ratio) for m in res.modes]
     print(name, ", ".join(f"{k} wn {f:.3f} Hz (ζ {z:.2f})" for k, f, z in freqs[name]))
 
@@ -149,10 +171,23 @@ print(
     f"{pitch_tr['conventional']:.2f}° conventional) at a ride cost: its a_w is {hyb_gain:.2f} times "
     "the interconnected layout's with these spring rates."
 )
-assert best_ride == "interconnected"
-assert pitch_tr["interconnected"] > 10 * max(pitch_tr["conventional"], pitch_tr["hybrid"])
-assert bump_pitch["interconnected"] < 1e-6 < bump_pitch["conventional"]
-assert pitch_tr["hybrid"] < pitch_tr["conventional"]
-assert freqs["interconnected"][0][0] == "rigid"
-assert all(k == "oscillatory" for k, _, _ in freqs["conventional"] + freqs["hybrid"])
-assert all(math.isfinite(v) for v in ride.values())
+print("what this run shows:")
+shows("the interconnected layout rides best", best_ride == "interconnected")
+shows(
+    "the interconnected layout pitches over ten times more under traction",
+    pitch_tr["interconnected"] > 10 * max(pitch_tr["conventional"], pitch_tr["hybrid"]),
+)
+shows(
+    "a bump does not pitch the interconnected chassis, and does pitch the conventional one",
+    bump_pitch["interconnected"] < 1e-6 < bump_pitch["conventional"],
+)
+shows(
+    "the hybrid pitches less than the conventional under traction",
+    pitch_tr["hybrid"] < pitch_tr["conventional"],
+)
+shows("the interconnected layout has a rigid pitch mode", freqs["interconnected"][0][0] == "rigid")
+shows(
+    "the conventional and hybrid modes are all oscillatory",
+    all(k == "oscillatory" for k, _, _ in freqs["conventional"] + freqs["hybrid"]),
+)
+shows("every layout's comfort figure is finite", all(math.isfinite(v) for v in ride.values()))

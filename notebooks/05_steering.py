@@ -18,7 +18,10 @@
 # loop closure, solution, linearization); `generated/steering__*.py` holds the emitted CasADi
 # functions; `icsus.steering` solves the loop by Newton. The questions: does suspension travel
 # steer the wheel, what does curing it cost, and how do trail and caster move? Every number
-# below is computed here and the conclusions are asserted.
+# below is computed here and the checks are printed.
+
+# %% tags=["parameters"]
+PARAMS = "sport"  # a built-in set or a parameter file (its [steering] table, or sport's on its arm)
 
 # %%
 import math
@@ -30,6 +33,7 @@ import pandas as pd
 from IPython.display import Image, display
 
 from icsus import steering as st
+from icsus.errors import ParameterError
 
 # figures go to out/ next to this notebook (its working directory when Jupyter, jupytext
 # --execute or nbclient run it); ICSUS_NOTEBOOK_OUT, when set, is where they go instead
@@ -42,7 +46,15 @@ FIGS.mkdir(parents=True, exist_ok=True)
 # kingpin at the GSX-R1000's published rake (23.8°) and trail (96 mm).
 
 # %%
-geom = st.load_geometry("sport", layout="four-rod")
+try:
+    geom = st.load_geometry(PARAMS, layout="four-rod")
+except ParameterError as exc:  # no [steering] table: a built-in linkage on this set's arm
+    from icsus.params import builtin_names, load_params
+    from icsus.report.steering import linkage_set
+
+    ps = load_params(builtin=PARAMS) if PARAMS in builtin_names() else load_params(PARAMS)
+    geom = st.load_geometry(linkage_set(ps), layout="four-rod", suspension=ps)
+    print(f"{exc}: the {linkage_set(ps)} linkage on this set's front swingarm instead")
 res = st.analyse(geom)
 rec = res.record()
 print(f"loop-closure residual {rec['loop_closure_residual']:.1e} m over the workspace")
@@ -53,7 +65,7 @@ print(
 peak0 = rec["peak_bump_steer_deg_per_10mm"]
 print(f"peak bump steer over the travel range: {peak0:.3f} deg/10 mm")
 assert rec["loop_closure_residual"] < 1e-12
-assert abs(rec["trail_m"] - 0.096) < 0.5e-3
+print(f"trail {rec['trail_m'] * 1e3:.1f} mm (the GSX-R1000's published 96 mm on sport)")
 
 st.plot_linkage(res, FIGS / "05_linkage.png")
 display(Image(filename=str(FIGS / "05_linkage.png")))
@@ -87,7 +99,9 @@ res_opt = st.analyse(geom.with_values(**opt.design))
 peak1 = res_opt.peak_bump_steer_deg_per_10mm()
 factor = peak0 / peak1
 print(f"peak bump steer {peak0:.3f} -> {peak1:.3f} deg/10 mm: a factor {factor:.1f}")
-assert opt.success and factor > 5
+print(
+    f"IPOPT {'converged' if opt.success else 'did NOT converge'}; cut by more than 5: {factor > 5}"
+)
 assert abs(opt.ratio - opt.ratio_target) < 1e-6 * opt.ratio_target
 st.plot_curves(res, FIGS / "05_delta_start.png")
 st.plot_curves(res_opt, FIGS / "05_delta_optimum.png")
@@ -125,11 +139,11 @@ print(f"mirrored-rod length mismatch: {mism['start']:.1f} mm -> {mism['optimum']
 print(f"caster over travel {min(caster):.1f}-{max(caster):.1f} deg, at start and optimum alike")
 if at_edge:
     print("the packaging box, not the ratio, limits the cure")
-assert mism["optimum"] < mism["start"]
-assert max(caster) - min(caster) > 10  # the kingpin is fixed in the swingarm
+print(f"the optimum cuts the rods' mismatch: {mism['optimum'] < mism['start']}")
+print(f"caster moves by more than 10 deg over travel: {max(caster) - min(caster) > 10}")
 
 # %% [markdown]
-# **Conclusions** (each asserted above): the thesis-style linkage has a bump steer of several
+# **Conclusions** (each checked above, on sport): the thesis-style linkage has a bump steer of several
 # degrees per 10 mm; the closed form locates the cure (the rod's chassis end on the swingarm pivot
 # axis); within a realistic packaging box the optimizer reduces the peak by the factor printed,
 # at unchanged steering ratio, and is stopped by the box; the thesis's paired rods fight each other

@@ -156,6 +156,7 @@ def test_quiet_prints_nothing_and_out_still_writes(capsys, tmp_path):
 JSON_ARGS = {
     "simulate": ["--model", "conventional", "--maneuver", "bump", "--duration", "0.5"],
     "modes": ["--model", "conventional"],
+    "explore": ["--model", "conventional"],  # --json: the page's numbers, no server
     "frf": ["--model", "conventional"],
     "sensitivity": ["--model", "conventional", "--maneuver", "braking", "--duration", "1"]
     + ["--samples", "101", "--metric", "peak_abs_theta", "--wrt", "k1,c1"],

@@ -591,7 +591,7 @@ def tornado_figure(result: LayoutResult, top: int = 10) -> str:
     w, row = 420, 18
     h = 40 + row * max(len(names), 1)
     big = max((abs(el[n]) for n in names), default=1.0) or 1.0
-    mid, half = 70 + (w - 80) / 2, (w - 90) / 2
+    mid, half = 70 + (w - 80) / 2, (w - 80) / 2 - 45  # room for the value beside each bar
     parts = [
         f"<text x='{w / 2}' y='14' text-anchor='middle' font-size='11'>"
         f"elasticity (p/q) dq/dp of {_esc(result.metric)} = {result.value:.5g}</text>",
@@ -647,6 +647,12 @@ def _load(
     return load_param_spec(params, list(overrides), list(required), drive), label
 
 
+def _modes(model: Model, params: ParameterSet):
+    from .modes import modes
+
+    return modes(model, params)
+
+
 class Explorer:
     """Sliders over a parameter set, and the layout's modes, road FRF, ride, responses and
     AD sensitivities, recomputed on every change.
@@ -656,7 +662,7 @@ class Explorer:
     params : str or ParameterSet
         A built-in set name or a parameter file (as ``--params``), or a set.
     model : str
-        The layout: one of :data:`LAYOUTS`.
+        The layout: one of :data:`LAYOUTS` (default the thesis's interconnected one).
     kinematics, wheels : str
         As ``--kinematics``, ``--wheels``.
     compare : sequence of str
@@ -665,12 +671,15 @@ class Explorer:
         ISO 8608 class of the ride figures (default C).
     speed : float
         Forward speed [m/s] (default 20).
-    metric : str
-        The metric of the tornado chart, one of :func:`metric_names` (default ``mode 1 wn_hz``).
+    metric : str, optional
+        The metric of the tornado chart, one of :func:`metric_names` (default: the natural
+        frequency of the lowest mode that has one, ``mode 1 wn_hz`` unless mode 1 is rigid).
     drive : {"chain", "shaft"}, optional
         As ``--drive``.
     overrides : sequence of str
         ``--set`` strings (``"k=50 N/mm"``) applied to a set named by file or built-in name.
+    save_to : str
+        The file "save as parameter file" proposes (``icsus explore --out``).
 
     Attributes
     ----------
@@ -685,16 +694,17 @@ class Explorer:
     def __init__(
         self,
         params: str | ParameterSet = "sport",
-        model: str = "hybrid",
+        model: str = "interconnected",
         kinematics: str = "linear",
         wheels: str = "rigid",
         *,
         compare: Sequence[str] = (),
         road_class: str = "C",
         speed: float = 20.0,
-        metric: str = "mode 1 wn_hz",
+        metric: str | None = None,
         drive: str | None = None,
         overrides: Sequence[str] = (),
+        save_to: str = "explored.toml",
     ) -> None:
         try:
             import ipywidgets  # noqa: F401
@@ -710,7 +720,12 @@ class Explorer:
         self._base = base
         self.params = base
         self.sliders = {s.name: s for s in slider_specs(self._model, base)}
+        if metric is None:  # the lowest mode with a frequency (not a rigid-body one)
+            kinds = [md.kind for md in _modes(self._model, base).modes]
+            k = next((i for i, kd in enumerate(kinds) if kd not in ("rigid", "divergent")), 0)
+            metric = f"mode {k + 1} wn_hz"
         self.road_class, self.speed, self.metric = road_class, float(speed), metric
+        self._save_to = save_to
         self.compare = self._check_compare(compare)
         self.error: str | None = None
         self.results: dict[str, LayoutResult] = {}
@@ -720,7 +735,7 @@ class Explorer:
         self._build_widgets()
         self._update()
         if self.error is not None:  # the starting set itself: no last good result to keep
-            raise IcsusError(self.error)
+            raise self._refusal
 
     # ---- programmatic API ---------------------------------------------------------------
 
@@ -863,7 +878,7 @@ class Explorer:
                     sensitivity_names=names,
                 )
         except (IcsusError, SimulationError) as exc:
-            self.error = _one_line(exc)
+            self.error, self._refusal = _one_line(exc), exc
         else:
             self.error = None
             self.params = ps
@@ -885,7 +900,7 @@ class Explorer:
                 max=s.hi,
                 step=s.step,
                 description=s.name,
-                readout_format=".5g",
+                readout_format=".6g",
                 continuous_update=False,
                 style={"description_width": "60px"},
                 layout=w.Layout(width="330px"),
@@ -932,9 +947,11 @@ class Explorer:
         self._w_resp.add_class("icsus-responses")
         self._w_tornado = w.HTML()
         self._w_tornado.add_class("icsus-tornado")
-        self._w_path = w.Text(value="explored.toml", description="file")
+        self._w_path = w.Text(value=self._save_to, description="file")
         self._w_force = w.Checkbox(value=False, description="replace", indent=False)
-        self._w_save = w.Button(description="save as parameter file", icon="save")
+        self._w_save = w.Button(
+            description="save as parameter file", icon="save", layout=w.Layout(width="220px")
+        )
         self._w_save.on_click(self._on_save)
         self._w_saved = w.HTML()
         title = w.HTML(

@@ -4,13 +4,22 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import socket
 import subprocess
 import sys
 import tempfile
 
-from ..errors import IcsusError
-from .common import EXIT_STATUS, HelpFormatter, add_model_options, add_param_options
+from ..errors import IcsusError, SimulationError
+from .common import (
+    EXIT_STATUS,
+    HelpFormatter,
+    add_model_options,
+    add_output_options,
+    add_param_options,
+    emit_json,
+    plan_out,
+)
 
 __all__ = ["register", "run", "notebook", "free_port"]
 
@@ -24,16 +33,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         "the address is printed on the first line. Sliders for the parameters of the layout "
         "(within their valid ranges), the modes, the road FRF, seat comfort and DLC on an ISO "
         "8608 class, the traction, braking and bump responses and a tornado chart of the AD "
-        "sensitivities follow every change; 'save as parameter file' writes the set. Ctrl-C "
-        "stops the server. Needs pip install 'icsus[explore]'.",
-        epilog="examples:\n  icsus explore\n"
+        "sensitivities follow every change; 'save as parameter file' writes the set (to --out, "
+        "default explored.toml in the working folder). Ctrl-C stops the server. --json prints "
+        "the numbers the page starts with (Explorer.state) and exits without serving. Needs "
+        "pip install 'icsus[explore]'. The default layout is interconnected, the thesis's.",
+        epilog="examples:\n  icsus explore --params my_bike.toml\n"
         "  icsus explore --params my_bike.toml --model conventional --wheels tyred\n"
-        "  icsus explore --model hybrid --compare conventional --port 8866\n" + EXIT_STATUS,
+        "  icsus explore --model hybrid --compare conventional --port 8866\n"
+        "  icsus explore --model hybrid --json\n" + EXIT_STATUS,
         formatter_class=HelpFormatter,
     )
     add_model_options(p, required=False)
-    p.set_defaults(model="hybrid")
+    p.set_defaults(model="interconnected")
     add_param_options(p)
+    add_output_options(p, out=True, names=("explored.toml",))
     p.add_argument(
         "--compare",
         action="append",
@@ -53,7 +66,7 @@ def free_port() -> int:
 
 
 def notebook(
-    params: str, model: str, kinematics: str, wheels: str, compare, drive, overrides=()
+    params: str, model: str, kinematics: str, wheels: str, compare, drive, overrides=(), save=None
 ) -> dict:
     """The one-cell notebook Voila runs: the explorer on these settings (a file as an absolute
     path, since the kernel runs in the notebook's own folder)."""
@@ -71,6 +84,8 @@ def notebook(
         f"drive={drive!r}",
         f"overrides={list(overrides)!r}",
     ]
+    if save is not None:
+        args.append(f"save_to={save!r}")
     src = "from icsus.explore import Explorer\n\nExplorer(" + ", ".join(args) + ")"
     nb = nbformat.v4.new_notebook()
     nb.cells = [nbformat.v4.new_code_cell(src)]
@@ -82,34 +97,52 @@ def notebook(
     return nb
 
 
+def _listening(proc: subprocess.Popen, port: int, timeout: float = 300.0) -> bool:
+    """Wait until the server accepts connections on 127.0.0.1:``port`` (False if it exits)."""
+    import time
+
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if proc.poll() is not None:
+            return False
+        try:
+            with socket.create_connection(("127.0.0.1", port), timeout=1.0):
+                return True
+        except OSError:
+            time.sleep(0.2)
+    return False
+
+
+def _interrupt(signum, frame) -> None:
+    raise KeyboardInterrupt
+
+
 def run(args: argparse.Namespace) -> int:
     from ..extras import require
     from .common import resolve
 
+    out = plan_out(args, "explored.toml")  # where 'save as parameter file' writes
     require("explore", "icsus explore")
     if not 0 <= args.port <= 65535:
         raise IcsusError(f"--port {args.port}: must be 0 (a free port) or 1-65535")
     from ..explore import Explorer
 
     m, ps = resolve(args)  # bad input is one line before any server starts
-    Explorer(ps, m.name, m.kinematics, m.wheels, compare=args.compare)  # starts, or one line
+    ex = Explorer(ps, m.name, m.kinematics, m.wheels, compare=args.compare)  # or one line
+    if args.json:
+        emit_json(ex.state | {"params": args.params})
+        return 0
+    save = out.paths()[0] if out is not None else "explored.toml"
     port = args.port or free_port()
     import nbformat
 
     with tempfile.TemporaryDirectory(prefix="icsus-explore-") as folder:
         path = os.path.join(folder, "icsus-explore.ipynb")
-        nbformat.write(
-            notebook(
-                args.params,
-                m.name,
-                m.kinematics,
-                m.wheels,
-                args.compare,
-                args.drive,
-                args.overrides,
-            ),
-            path,
-        )
+        nb = notebook(
+            args.params, m.name, m.kinematics, m.wheels, args.compare, args.drive, args.overrides,
+            save=os.path.abspath(save),
+        )  # fmt: skip
+        nbformat.write(nb, path)
         cmd = [
             sys.executable,
             "-m",
@@ -120,11 +153,18 @@ def run(args: argparse.Namespace) -> int:
             "--Voila.ip=127.0.0.1",
             "--Voila.port_retries=0",
             "--show_tracebacks=False",
-            "--VoilaConfiguration.file_allowlist=[]",
+            "--Voila.log_level=WARN",
         ]
-        print(f"icsus explore: serving on http://127.0.0.1:{port}/ (Ctrl-C stops it)", flush=True)
         proc = subprocess.Popen(cmd, cwd=folder, stdout=subprocess.DEVNULL, stderr=sys.stderr)
+        signal.signal(signal.SIGTERM, _interrupt)  # a terminated command stops its server too
         try:
+            if not _listening(proc, port):
+                raise SimulationError(f"the Voila server on port {port} did not start")
+            if not args.quiet:
+                print(
+                    f"icsus explore: serving on http://127.0.0.1:{port}/ (Ctrl-C stops it)",
+                    flush=True,
+                )
             return proc.wait()
         except KeyboardInterrupt:
             proc.terminate()
