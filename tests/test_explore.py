@@ -167,6 +167,16 @@ def test_losing_equilibrium_shows_one_line_and_keeps_the_last_good_result():
     assert ex.error is None and ex.state["modes"] == good["modes"]
 
 
+def test_a_response_beyond_small_angles_is_flagged():
+    ic = explore.Explorer(params="sport", model="interconnected")  # no pitch stiffness
+    theta = math.degrees(ic.state["responses"]["traction-step"]["peak_abs_theta"])
+    assert theta > explore.SMALL_ANGLE_DEG
+    assert "beyond the small angles" in ic.state["notes"]["responses"]
+    assert "note:" in ic._w_status.value
+    hy = explore.Explorer(params="sport", model="hybrid")
+    assert "responses" not in hy.state["notes"] and "note:" not in hy._w_status.value
+
+
 def test_bad_input_is_refused_in_one_line():
     ex = explore.Explorer(params="sport", model="conventional")
     with pytest.raises(ParameterError, match="non-physical"):

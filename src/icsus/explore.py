@@ -44,6 +44,7 @@ __all__ = [
     "LAYOUTS",
     "RESPONSES",
     "RESPONSE_METRICS",
+    "SMALL_ANGLE_DEG",
     "SliderSpec",
     "slider_specs",
     "LayoutResult",
@@ -82,6 +83,8 @@ RESPONSES: dict[str, tuple[dict[str, Any], float]] = {
     "bump": ({"height": 0.05, "length": 0.5, "v": 10.0}, 2.0),
 }
 _DT = 0.01  # response output grid [s]
+#: Pitch beyond which a response of the linear kinematics is flagged as out of its range [deg].
+SMALL_ANGLE_DEG = 10.0
 
 #: Response metrics offered for the AD sensitivities (through CVODES, as ``icsus sensitivity``).
 RESPONSE_METRICS = (
@@ -414,6 +417,14 @@ def analyse(
         if flat and level is None:
             level = start_inputs(model, model_vector(model, params))
         responses[name] = response(model, params, name, level if flat else None)
+    big = {n: math.degrees(r["peak_abs_theta"]) for n, r in responses.items()}
+    big = {n: v for n, v in big.items() if v > SMALL_ANGLE_DEG}
+    if big and model.kinematics == "linear":
+        notes["responses"] = (
+            "pitch reaches "
+            + ", ".join(f"{v:.3g} deg under {n}" for n, v in big.items())
+            + f": beyond the small angles (about {SMALL_ANGLE_DEG:g} deg) the linear kinematics assume"
+        )
     elast = {n: (float(params[n]) / value * g if value != 0 else math.nan) for n, g in grad.items()}
     return LayoutResult(model, res, fr, ride, responses, metric, value, elast, grad, notes)
 
@@ -1036,7 +1047,15 @@ class Explorer:
 
     def _render(self) -> None:
         if self.error is None:
-            self._w_status.value = "<span style='color:#070'>valid set: results are live</span>"
+            notes = [
+                f"{n}: {r.notes['responses']}"
+                for n, r in self.results.items()
+                if "responses" in r.notes
+            ]
+            self._w_status.value = (
+                "<span style='color:#070'>valid set: results are live</span>"
+                + "".join(f"<br><span style='color:#a60'>note: {_esc(t)}</span>" for t in notes)
+            )
         else:
             self._w_status.value = (
                 f"<span style='color:#b00'><b>refused:</b> {_esc(self.error)}; showing the last "

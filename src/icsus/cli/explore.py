@@ -156,7 +156,8 @@ def run(args: argparse.Namespace) -> int:
             "--Voila.log_level=WARN",
         ]
         proc = subprocess.Popen(cmd, cwd=folder, stdout=subprocess.DEVNULL, stderr=sys.stderr)
-        signal.signal(signal.SIGTERM, _interrupt)  # a terminated command stops its server too
+        for sig in (signal.SIGTERM, signal.SIGINT):  # stopping the command stops its server,
+            signal.signal(sig, _interrupt)  # even where SIGINT came in ignored (a background job)
         try:
             if not _listening(proc, port):
                 raise SimulationError(f"the Voila server on port {port} did not start")
