@@ -177,6 +177,17 @@ def test_a_response_beyond_small_angles_is_flagged():
     assert "responses" not in hy.state["notes"] and "note:" not in hy._w_status.value
 
 
+def test_a_response_that_cannot_be_integrated_is_a_note_not_a_refusal(capfd):
+    # the exact interconnected pitch diverges (+4.63 1/s): traction runs away; the rest shows
+    ex = explore.Explorer(params="sport", model="interconnected", kinematics="exact")
+    assert ex.error is None
+    assert "could not be integrated" in ex.state["notes"]["response traction-step"]
+    assert "traction-step" not in ex.state["responses"] and "bump" in ex.state["responses"]
+    assert "could not be integrated" in ex._w_status.value
+    assert "icsus-responses-svg" in ex._w_resp.value
+    assert "Function trajectory" not in capfd.readouterr().err  # CasADi's dump is kept quiet
+
+
 def test_bad_input_is_refused_in_one_line():
     ex = explore.Explorer(params="sport", model="conventional")
     with pytest.raises(ParameterError, match="non-physical"):

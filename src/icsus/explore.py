@@ -20,6 +20,8 @@ The programmatic API drives it without a browser::
 
 from __future__ import annotations
 
+import contextlib
+import io
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -297,6 +299,7 @@ def response(
     """
     from ._engine import run_start, split_values, trajectory_function
     from .metrics import METRICS, SIGNALS, metric_values
+    from .numeric import native_stderr_silenced
 
     man = _grid_maneuver(name)
     key = (model.name, model.kinematics, model.wheels, name)
@@ -310,9 +313,12 @@ def response(
     p0, a0 = split_values(model, man, params)
     x0, jp = start if start is not None else run_start(model, man, p0, params)
     try:
-        S = np.array(F(p0, a0, x0, jp))
-    except RuntimeError as exc:
-        raise SimulationError(f"{name}: the response could not be integrated") from exc
+        # CasADi's warnings and dump of a failed integration: through fd 2, or through
+        # sys.stderr where Python replaced it (a notebook's or Voila's kernel)
+        with native_stderr_silenced(), contextlib.redirect_stderr(io.StringIO()):
+            S = np.array(F(p0, a0, x0, jp))
+    except RuntimeError:
+        raise SimulationError(f"{name}: the response could not be integrated") from None
     if not np.isfinite(S).all():
         raise SimulationError(f"{name}: the response is not finite")
     out = {"t": man.time()} | {sig: S[i] for i, sig in enumerate(SIGNALS)}
@@ -416,7 +422,10 @@ def analyse(
         flat = not man.is_road or not any(_road_start(model, man, params).values())
         if flat and level is None:
             level = start_inputs(model, model_vector(model, params))
-        responses[name] = response(model, params, name, level if flat else None)
+        try:
+            responses[name] = response(model, params, name, level if flat else None)
+        except SimulationError as exc:  # e.g. a divergent exact model: the others still show
+            notes[f"response {name}"] = _one_line(exc)
     big = {n: math.degrees(r["peak_abs_theta"]) for n, r in responses.items()}
     big = {n: v for n, v in big.items() if v > SMALL_ANGLE_DEG}
     if big and model.kinematics == "linear":
@@ -580,7 +589,11 @@ def response_figure(results: Mapping[str, LayoutResult]) -> str:
                     n if i == 0 else "",
                 )
                 for n, r in results.items()
+                if man in r.responses
             ]
+            if not series:
+                panels.append([])
+                continue
             panels.append(
                 _panel(
                     j * _W,
@@ -1048,9 +1061,10 @@ class Explorer:
     def _render(self) -> None:
         if self.error is None:
             notes = [
-                f"{n}: {r.notes['responses']}"
+                f"{n}: {v}"
                 for n, r in self.results.items()
-                if "responses" in r.notes
+                for k, v in r.notes.items()
+                if k.startswith("response")
             ]
             self._w_status.value = (
                 "<span style='color:#070'>valid set: results are live</span>"
