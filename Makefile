@@ -19,9 +19,10 @@ $(STAMP): requirements/lock.txt pyproject.toml
 
 venv: $(STAMP)
 
-## derive: regenerate generated/ from derivation/
+## derive: regenerate generated/ from derivation/ (through the derive cache outside the checkout:
+## a second run with nothing changed copies the cached tree; ICSUS_DERIVE_CACHE moves the cache)
 derive: $(STAMP)
-	$(PY) -m derivation.generate generated
+	$(PY) -m derivation.cache derive generated
 
 ## check-derived: fail (with a diff) when generated/ is not what derivation/ writes
 check-derived: $(STAMP)

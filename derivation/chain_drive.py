@@ -18,8 +18,9 @@ ratio tan(tau)/tan(sigma) of the graphical construction (:data:`CITATION`): the 
 from the rear contact through the intersection of the chain line with the swingarm line (pivot to
 axle), tan(sigma) = H/(L1+L2).
 
-Every corrected generated model uses this stage (:func:`free_bodies_with_chain` for the linear
-models at the reference geometry, :func:`pull` at the current configuration for the exact ones).
+Every corrected generated model uses this stage through the chain drive component
+(:data:`derivation.components.DRIVES`): :func:`pull` at the reference geometry for the linear
+models, at the current configuration for the exact ones.
 The shaft drive of :mod:`derivation.free_bodies` (the thesis's assumption) is its zero case: with
 the engine sprocket a point at the pivot (xs2 = zs2 = rs1 = 0) the upper run is the tangent from
 the rear sprocket through the pivot and exerts no moment about it.
@@ -27,11 +28,13 @@ the rear sprocket through the pivot and exerts no moment about it.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, replace
 
 import sympy as sp
 
 from . import balances, free_bodies
+from .algebra import linear_root
 from .symbols import S
 
 __all__ = [
@@ -41,7 +44,6 @@ __all__ = [
     "upper_run",
     "tension",
     "pull",
-    "free_bodies_with_chain",
     "derive",
     "anti_squat",
     "anti_dive",
@@ -51,14 +53,6 @@ __all__ = [
 
 def _cross(a: tuple[sp.Expr, sp.Expr], b: tuple[sp.Expr, sp.Expr]) -> sp.Expr:
     return a[0] * b[1] - a[1] * b[0]
-
-
-def _solve_linear(expr: sp.Expr, x: sp.Symbol) -> sp.Expr:
-    """The root of ``expr`` = 0, which is linear in ``x`` (sympy.solve is slow on the radicals)."""
-    a = sp.diff(expr, x)
-    if sp.diff(a, x) != 0:
-        raise ValueError(f"expression is not linear in {x}")
-    return -expr.subs(x, 0) / a
 
 
 Point = tuple[sp.Expr, sp.Expr]
@@ -127,7 +121,7 @@ def tension(run: dict[str, Point], contact: Point | None = None) -> sp.Expr:
     wheel = _cross((cx - bx, cy - by), (S.Ft2, 0)) + _cross(
         (qx - bx, qy - by), (S.Tc * ux, S.Tc * uy)
     )
-    return _at(run, _solve_linear(sp.trigsimp(wheel), S.Tc))
+    return _at(run, linear_root(sp.trigsimp(wheel), S.Tc))
 
 
 @dataclass(frozen=True)
@@ -155,7 +149,18 @@ _PLACEHOLDERS = tuple(sp.Symbol(f"chain_{n}", real=True) for n in ("bx", "by", "
 def pull(
     axle: Point | None = None, engine: Point | None = None, contact: Point | None = None
 ) -> Pull:
-    """The chain pull on the rear arm + wheel for the sprocket positions (see :func:`upper_run`)."""
+    """The chain pull on the rear arm + wheel for the sprocket positions (see :func:`upper_run`);
+    computed once per process and positions (a pure function of them)."""
+    pl = _pull(
+        None if axle is None else tuple(axle),
+        None if engine is None else tuple(engine),
+        None if contact is None else tuple(contact),
+    )
+    return replace(pl, loads=list(pl.loads), values=dict(pl.values), run=dict(pl.run))
+
+
+@functools.cache
+def _pull(axle: Point | None, engine: Point | None, contact: Point | None) -> Pull:
     run = upper_run(axle, engine)
     tc = tension(run, contact)
     bx, by, fx, fy, M = _PLACEHOLDERS
@@ -180,18 +185,6 @@ def pull(
         run={k: tuple(_at(run, c) for c in v) for k, v in run.items()},
         tension=tc,
     )
-
-
-def free_bodies_with_chain(
-    layout: free_bodies.Layout, extra: dict[str, list[free_bodies.Load]] | None = None
-) -> free_bodies.FreeBodies:
-    """Stage 2 with the chain drive: :func:`derivation.free_bodies.derive` with the chain pull of
-    :func:`pull` (reference geometry) on the rear arm and its wheel, ``extra`` loads besides."""
-    pl = pull()
-    loads = dict(extra or {})
-    loads["rear"] = [*loads.get("rear", []), *pl.loads]
-    fb = free_bodies.derive(layout, loads)
-    return replace(fb, R2=fb.R2.subs(pl.values))
 
 
 @dataclass(frozen=True)

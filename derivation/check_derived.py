@@ -1,6 +1,9 @@
-"""Drift check: regenerate into a temporary folder and compare file lists and bytes with ``generated/``.
+"""Drift check: compare the file lists and bytes of ``generated/`` with what ``derivation/`` writes.
 
-Prints a unified diff and the one command that fixes it; exits 1 on any difference.
+What ``derivation/`` writes comes from the derive cache (:mod:`derivation.cache`), which derives
+afresh whenever any source of ``derivation/``, a pinned version or the interpreter changed, and
+never uses an entry whose digests do not match. Prints a unified diff and the one command that
+fixes it; exits 1 on any difference. ``--no-cache`` derives into a temporary folder instead.
 """
 
 from __future__ import annotations
@@ -9,8 +12,6 @@ import difflib
 import sys
 import tempfile
 from pathlib import Path
-
-from .generate import generate
 
 
 def compare(fresh: Path, committed: Path) -> list[str]:
@@ -41,12 +42,21 @@ def compare(fresh: Path, committed: Path) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
+    argv = list(sys.argv[1:] if argv is None else argv)
+    fresh_derivation = "--no-cache" in argv
+    argv = [a for a in argv if a != "--no-cache"]
     committed = Path(argv[0]) if argv else Path("generated")
-    with tempfile.TemporaryDirectory() as tmp:
-        fresh = Path(tmp) / "generated"
-        generate(fresh)
-        problems = compare(fresh, committed)
+    if fresh_derivation:
+        from .generate import generate
+
+        with tempfile.TemporaryDirectory() as tmp:
+            fresh = Path(tmp) / "generated"
+            generate(fresh)
+            problems = compare(fresh, committed)
+    else:
+        from .cache import entry
+
+        problems = compare(entry().generated, committed)
     if problems:
         print("\n".join(problems))
         print(f"check-derived: {committed}/ differs from what derivation/ writes. Fix: make derive")

@@ -17,10 +17,17 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from . import balances, chain_drive, free_bodies
+from . import balances, free_bodies
+from .components import DRIVES, Drive
 from .symbols import S
 
-__all__ = ["EquationsOfMotion", "chassis_substitution", "static_equilibrium", "derive"]
+__all__ = [
+    "EquationsOfMotion",
+    "chassis_substitution",
+    "static_equilibrium",
+    "solve_preloads",
+    "derive",
+]
 
 INPUTS_ZERO = {S.Ft2: 0, S.Fb1: 0, S.Fb2: 0, S.zr1: 0, S.zr2: 0, S.zr1dot: 0, S.zr2dot: 0}
 
@@ -58,25 +65,39 @@ def static_equilibrium(fb: free_bodies.FreeBodies, wb: balances.WholeBody) -> St
     pitch = (
         (wb.pitch.rhs - wb.pitch.lhs).subs({S.R1: R1s, S.R2: R2s, S.thetaddot: 0}).subs(INPUTS_ZERO)
     )
-    unknowns = list(fb.layout.preloads)
-    if len(unknowns) == 2:
-        sol = sp.solve([heave, pitch], unknowns, dict=True)
-        if len(sol) != 1:
-            raise RuntimeError(f"static equilibrium of {fb.layout.name!r} is not unique")
-        pre = {s: sp.simplify(sol[0][s]) for s in unknowns}
-        condition = sp.S.Zero
-    else:  # one preload: heave fixes it, pitch is the solvability condition
-        (f0,) = unknowns
-        pre = {f0: sp.simplify(sp.solve(heave, f0)[0])}
-        condition = sp.factor(sp.simplify(pitch.subs(pre) / pre[f0]))
-    residual = sp.simplify(pitch.subs(pre))
+    pre, condition, residual = solve_preloads(heave, pitch, fb.layout.preloads, fb.layout.name)
     return Statics(
         preloads=pre,
-        R1=sp.simplify(R1s.subs(pre)),
-        R2=sp.simplify(R2s.subs(pre)),
+        R1=sp.factor(R1s.subs(pre)),
+        R2=sp.factor(R2s.subs(pre)),
         residual_moment=residual,
         condition=condition,
     )
+
+
+def solve_preloads(
+    heave: sp.Expr, pitch: sp.Expr, unknowns: tuple[sp.Symbol, ...], name: str
+) -> tuple[dict[sp.Symbol, sp.Expr], sp.Expr, sp.Expr]:
+    """The preloads from the static balances (heave and pitch residuals at rest), for every route.
+
+    Both balances are linear in the preloads. With two preloads both are solved; with one, heave
+    fixes it and the pitch residual divided by it is the solvability condition (the
+    interconnected layout's ``d1*L1/r1 = d2*L2/r2``). Returns the preloads, the condition (0 when
+    always solvable) and the pitch moment left at rest; each in sympy's ``factor`` form.
+    """
+    unknowns = list(unknowns)
+    eqs = [heave, pitch] if len(unknowns) == 2 else [heave]
+    if len(unknowns) not in (1, 2):
+        raise RuntimeError(f"static equilibrium of {name!r}: {len(unknowns)} preloads")
+    A, b = sp.linear_eq_to_matrix(eqs, unknowns)
+    if sp.factor(A.det()) == 0:
+        raise RuntimeError(f"static equilibrium of {name!r} is not unique")
+    pre = {s: sp.factor(v) for s, v in zip(unknowns, A.LUsolve(b), strict=True)}
+    if len(unknowns) == 2:
+        condition = sp.S.Zero
+    else:
+        condition = sp.factor(pitch.subs(pre) / pre[unknowns[0]])
+    return pre, condition, sp.factor(pitch.subs(pre))
 
 
 @dataclass(frozen=True)
@@ -93,9 +114,9 @@ class EquationsOfMotion:
     pitch_balance: sp.Eq  # I*thetaddot = ... in Dh form (eq 32 counterpart)
 
 
-def derive(layout: free_bodies.Layout) -> EquationsOfMotion:
-    """The equations of motion of a layout, with the chain drive (the shaft is its zero case)."""
-    fb = chain_drive.free_bodies_with_chain(layout)
+def derive(layout: free_bodies.Layout, drive: Drive = DRIVES["chain"]) -> EquationsOfMotion:
+    """The equations of motion of a layout with a drive (the chain's zero case is the shaft)."""
+    fb = drive.free_bodies(layout)
     wb = balances.derive()
     st = static_equilibrium(fb, wb)
     sub = chassis_substitution()

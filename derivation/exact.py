@@ -43,11 +43,13 @@ acting through the changing lever arms, which is quantified there.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import sympy as sp
 
-from . import chain_drive, free_bodies
+from . import free_bodies
+from .components import DRIVES, Drive
 from .symbols import S
 
 __all__ = [
@@ -143,7 +145,13 @@ def linear_equivalent(wheels: str = "rigid") -> dict[sp.Symbol, sp.Expr]:
     ``alpha_i`` is the swingarm angle, ``r_i`` / ``h_i`` the horizontal / vertical distance from the
     pivot to the contact (the arms of the free bodies, Figs 3.3-3.4), ``L_i`` the horizontal distance
     from the centre of mass to the contact and ``H`` the centre-of-mass height above the contacts.
+    Computed once per process and wheel model (a pure function of the symbols).
     """
+    return dict(_linear_equivalent(wheels))
+
+
+@functools.cache
+def _linear_equivalent(wheels: str) -> dict[sp.Symbol, sp.Expr]:
     g = geometry(wheels)
     rest = _rest(wheels)
     (xp1, zp1), (xp2, zp2) = g.pivot["front"], g.pivot["rear"]
@@ -163,13 +171,13 @@ def linear_equivalent(wheels: str = "rigid") -> dict[sp.Symbol, sp.Expr]:
     return {k: sp.simplify(v.subs(rest)) for k, v in raw.items()}
 
 
-def _chain_pull(g: ExactGeometry) -> chain_drive.Pull:
-    """The chain pull at the current configuration: the axle and contact move with the rear arm,
-    the engine sprocket ``(xs2, zs2)`` from the pivot is fixed in the chassis and turns with it."""
+def _drive_loads(g: ExactGeometry, drive: Drive) -> tuple[list, dict]:
+    """The drive's loads at the current configuration: the axle and contact move with the rear
+    arm, the engine sprocket ``(xs2, zs2)`` from the pivot is fixed in the chassis and turns with it."""
     th = S.theta
     (Xp, Zp), (Xa, Za), (Xc, Zcon) = g.pivot["rear"], g.axle["rear"], g.contact["rear"]
     engine = (S.xs2 * sp.cos(th) + S.zs2 * sp.sin(th), -S.xs2 * sp.sin(th) + S.zs2 * sp.cos(th))
-    return chain_drive.pull((Xa - Xp, Za - Zp), engine, (Xc - Xp, Zcon - Zp))
+    return drive.rear_loads((Xa - Xp, Za - Zp), engine, (Xc - Xp, Zcon - Zp))
 
 
 @dataclass(frozen=True)
@@ -199,14 +207,21 @@ def _pitch_moment(loads: list[tuple[tuple[sp.Expr, sp.Expr], tuple[sp.Expr, sp.E
     return -sp.Add(*[p[0] * f[1] - p[1] * f[0] for p, f in loads])
 
 
-def derive(layout: free_bodies.Layout, wheels: str = "rigid") -> ExactEquations:
+# placeholders of the swingarm angles while solving (shared, so the drive's pull is computed once)
+_ANGLES = {"front": sp.Dummy("alpha1"), "rear": sp.Dummy("alpha2")}
+_ANGLES0 = {"front": sp.Dummy("alpha1_0"), "rear": sp.Dummy("alpha2_0")}
+
+
+def derive(
+    layout: free_bodies.Layout, wheels: str = "rigid", drive: Drive = DRIVES["chain"]
+) -> ExactEquations:
     """Exact equations of motion by the force/moment route (swingarm free bodies + whole body)."""
+    from .equations_of_motion import solve_preloads
     from .tyred import longitudinal_inertia, tyre_force, wheel_balance
 
     # the swingarm angles are carried as placeholders A_i (reference A0_i) and replaced by their
     # asin expressions at the end: the solves stay small and nothing is simplified by hand
-    A = {"front": sp.Dummy("alpha1"), "rear": sp.Dummy("alpha2")}
-    A0 = {"front": sp.Dummy("alpha1_0"), "rear": sp.Dummy("alpha2_0")}
+    A, A0 = _ANGLES, _ANGLES0
     g = geometry(wheels, A)
     back = {A[k]: g.alpha[k] for k in A} | {A0[k]: g.alpha0[k] for k in A}
     rest = _rest(wheels) | {A[k]: A0[k] for k in A}
@@ -224,7 +239,7 @@ def derive(layout: free_bodies.Layout, wheels: str = "rigid") -> ExactEquations:
     G = S.m * S.g
     Zc = S.H + S.y
     sides = (("front", 1), ("rear", 2))
-    chain = _chain_pull(g)
+    drive_loads, drive_values = _drive_loads(g, drive)
     if (
         wheels == "tyred"
     ):  # whole-machine surge: the unsprung masses' d'Alembert forces at the axles
@@ -240,7 +255,7 @@ def derive(layout: free_bodies.Layout, wheels: str = "rigid") -> ExactEquations:
     # the chain pull on the rear arm and wheel; its reaction on the engine sprocket is internal
     # to the free body of the whole balances (chassis, arms and wheels), so it enters there as
     # the changed wheel load alone
-    arm_loads = arm_loads | {"rear": [*arm_loads.get("rear", []), *chain.loads]}
+    arm_loads = arm_loads | {"rear": [*arm_loads.get("rear", []), *drive_loads]}
     arms = free_bodies.swingarm_balances(arm_loads)
     loads = {}
     for side, i, Fi in (("front", 1, springs.F1), ("rear", 2, springs.F2)):
@@ -252,7 +267,7 @@ def derive(layout: free_bodies.Layout, wheels: str = "rigid") -> ExactEquations:
             getattr(S, f"h{i}"): Zp - Zcon,
             getattr(S, f"F{i}"): Fi,
         }
-        loads[i] = arms[side].wheel_load.subs(arm).subs(chain.values).subs(acc)
+        loads[i] = arms[side].wheel_load.subs(arm).subs(drive_values).subs(acc)
     # static equilibrium at the reference configuration: solve the preloads
     N1s, N2s = loads[1].subs(rest), loads[2].subs(rest)
     pts = {
@@ -268,16 +283,7 @@ def derive(layout: free_bodies.Layout, wheels: str = "rigid") -> ExactEquations:
         return heave, pitch
 
     heave0, pitch0 = (e.subs(rest) for e in balances(N1s, N2s))
-    unknowns = list(layout.preloads)
-    if len(unknowns) == 2:
-        (sol,) = sp.solve([heave0, pitch0], unknowns, dict=True)
-        pre = {s: sp.factor(sol[s]) for s in unknowns}
-        condition = sp.S.Zero
-    else:
-        (f0,) = unknowns
-        pre = {f0: sp.factor(sp.solve(heave0, f0)[0])}
-        condition = sp.factor(pitch0.subs(pre) / pre[f0])
-    residual = sp.factor(pitch0.subs(pre))
+    pre, condition, residual = solve_preloads(heave0, pitch0, layout.preloads, layout.name)
     pre = {k: v.subs(back) for k, v in pre.items()}
     condition = condition.subs(back)
     residual = residual.subs(back)
@@ -366,8 +372,10 @@ class GeometricStiffness:
         return e.subs({k: mapping[k] for k in names})
 
 
+@functools.cache
 def geometric_stiffness() -> GeometricStiffness:
-    """The two geometric stiffness terms of the exact rigid-wheel models at the reference, in closed form."""
+    """The two geometric stiffness terms of the exact rigid-wheel models at the reference, in closed
+    form (computed once per process; the matrices are immutable)."""
     g = geometry("rigid")
     rest = _rest("rigid")
     coords = (S.y, S.theta)
@@ -404,4 +412,4 @@ def geometric_stiffness() -> GeometricStiffness:
             lever[0, j] += -dR  # heave: m yddot = R1 + R2 - G, K = -d(force)/dq
             lever[1, j] += x0 * dR  # pitch: I thetaddot = -sum x_i R_i
             shift[1, j] += R0 * dxc[j]
-    return GeometricStiffness(lever, shift, dalpha, dx)
+    return GeometricStiffness(sp.ImmutableMatrix(lever), sp.ImmutableMatrix(shift), dalpha, dx)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import sympy as sp
 
 from . import exact, state_space, tyred
-from .free_bodies import LAYOUTS, Layout
+from .layouts import LAYOUTS, Layout, absent_outputs
 from .symbols import S
 
 __all__ = ["spec", "doc", "GEOMETRY_NAMES"]
@@ -76,11 +76,7 @@ def _descriptions(kin: str, wheels: str) -> dict[str, str]:
 
 
 def _prune(layout: Layout, outputs: dict[str, sp.Expr]) -> dict[str, sp.Expr]:
-    drop = set()
-    if not layout.interconnection:
-        drop |= {"F", "delta"}
-    if not layout.independent:
-        drop |= {"F1", "F2", "delta1", "delta2"}
+    drop = set(absent_outputs(layout))
     return {k: v for k, v in outputs.items() if k not in drop}
 
 

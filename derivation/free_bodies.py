@@ -28,6 +28,9 @@ from dataclasses import dataclass
 import sympy as sp
 
 from . import kinematics
+from .algebra import linear_root
+from .elements import MOUNTS
+from .layouts import LAYOUTS, Layout
 from .symbols import S
 
 __all__ = [
@@ -60,7 +63,7 @@ Load = tuple[tuple[sp.Expr, sp.Expr], tuple[sp.Expr, sp.Expr]]  # (point, planar
 
 
 def swingarm_balances(extra: dict[str, list[Load]] | None = None) -> dict[str, SwingarmBalance]:
-    """Force and moment balances of both swingarms, solved by sympy.
+    """Force and moment balances of both swingarms, solved by sympy (each is linear in its unknown).
 
     ``extra`` adds loads to an arm, ``{"front" | "rear": [(point rel. pivot, force), ...]}`` (the
     tyred models put the unsprung mass's longitudinal d'Alembert force at the axle here).
@@ -77,8 +80,8 @@ def swingarm_balances(extra: dict[str, list[Load]] | None = None) -> dict[str, S
     out["front"] = SwingarmBalance(
         vertical=sp.Eq(fy, 0),
         moment=sp.Eq(mo, 0),
-        wheel_load=sp.solve(mo, S.R1)[0],
-        pivot_vertical=sp.solve(fy, S.N1)[0],
+        wheel_load=linear_root(mo, S.R1),
+        pivot_vertical=linear_root(fy, S.N1),
     )
     # rear: ground (Ft2 - Fb2, R2) at (-r2, -h2); pivot (Nx, -N2) at 0; spring (-F2, 0) at (0, d2)
     nx = sp.Symbol("N2x", real=True)
@@ -93,49 +96,10 @@ def swingarm_balances(extra: dict[str, list[Load]] | None = None) -> dict[str, S
     out["rear"] = SwingarmBalance(
         vertical=sp.Eq(fy, 0),
         moment=sp.Eq(mo, 0),
-        wheel_load=sp.solve(mo, S.R2)[0],
-        pivot_vertical=sp.solve(fy, S.N2)[0],
+        wheel_load=linear_root(mo, S.R2),
+        pivot_vertical=linear_root(fy, S.N2),
     )
     return out
-
-
-@dataclass(frozen=True)
-class Layout:
-    """Which spring-damper elements a suspension layout has."""
-
-    name: str
-    interconnection: bool  # k, c between the two levers (eq 16)
-    independent: bool  # k1, c1 on the front lever and k2, c2 on the rear lever
-    description: str
-
-    @property
-    def preloads(self) -> tuple[sp.Symbol, ...]:
-        """The preloads fixed by static equilibrium (the hybrid's interconnection is assembled free)."""
-        if self.independent:
-            return (S.F10, S.F20)
-        return (S.F0,)
-
-
-LAYOUTS: dict[str, Layout] = {
-    "interconnected": Layout(
-        "interconnected",
-        True,
-        False,
-        "the thesis concept: one spring-damper k, c between the front and rear levers",
-    ),
-    "conventional": Layout(
-        "conventional",
-        False,
-        True,
-        "independent spring-dampers k1, c1 on the front lever and k2, c2 on the rear lever",
-    ),
-    "hybrid": Layout(
-        "hybrid",
-        True,
-        True,
-        "independent front/rear spring-dampers plus the interconnection k, c (Moreno Ramirez et al.)",
-    ),
-}
 
 
 @dataclass(frozen=True)
@@ -159,7 +123,8 @@ class SpringForces:
 def spring_forces(
     layout: Layout, travels: tuple[sp.Expr, sp.Expr, sp.Expr, sp.Expr] | None = None
 ) -> SpringForces:
-    """Eqs 10-16 for a layout: forces from the lever travels Ds_i = beta_i Dh_i (eqs 4, 7).
+    """Eqs 10-16 for a layout: its elements' forces from the lever travels Ds_i = beta_i Dh_i
+    (eqs 4, 7), summed per mount and put on the levers with the mounts' weights.
 
     ``travels`` = (Ds1, Ds2, Ds1dot, Ds2dot) replaces the linear travels (the exact-kinematics
     model passes d_i times the exact change of the swingarm angle relative to the chassis).
@@ -173,32 +138,32 @@ def spring_forces(
     else:
         ds1, ds2, ds1dot, ds2dot = travels
     zero = sp.S.Zero
-    delta = -(ds1 + ds2)
-    delta_dot = -(ds1dot + ds2dot)
-    if layout.interconnection:
-        f_spring = S.F0 + S.k * delta if not layout.independent else S.k * delta
-        f_damper = S.c * delta_dot
-    else:
-        f_spring = f_damper = zero
-    if layout.independent:
-        f1s, f1d = S.F10 + S.k1 * (-ds1), S.c1 * (-ds1dot)
-        f2s, f2d = S.F20 + S.k2 * (-ds2), S.c2 * (-ds2dot)
-    else:
-        f1s = f1d = f2s = f2d = zero
-    F = f_spring + f_damper
+    spring = {m: zero for m in MOUNTS}
+    damper = {m: zero for m in MOUNTS}
+    for e in layout.elements:  # each element on its mount's compression and compression rate
+        mount = MOUNTS[e.mount]
+        spring[e.mount] += e.spring_force(mount.travel(ds1, ds2))
+        damper[e.mount] += e.damper_force(mount.travel(ds1dot, ds2dot))
+
+    # the lever forces: every mount's force with its weight on that lever (virtual work)
+    def on_lever(i: int, f: dict[str, sp.Expr]) -> sp.Expr:
+        return sp.Add(*[MOUNTS[m].weights[i] * f[m] for m in MOUNTS])
+
+    lever = [{"spring": on_lever(i, spring), "damper": on_lever(i, damper)} for i in (0, 1)]
+    total = {m: spring[m] + damper[m] for m in MOUNTS}
     return SpringForces(
-        F=F,
-        F1=f1s + f1d + F,
-        F2=f2s + f2d + F,
-        F1_independent=f1s + f1d,
-        F2_independent=f2s + f2d,
-        delta=delta,
-        delta1=-ds1,
-        delta2=-ds2,
-        Fk1=f1s + f_spring,
-        Fk2=f2s + f_spring,
-        Fd1=f1d + f_damper,
-        Fd2=f2d + f_damper,
+        F=total["between"],
+        F1=lever[0]["spring"] + lever[0]["damper"],
+        F2=lever[1]["spring"] + lever[1]["damper"],
+        F1_independent=total["front"],
+        F2_independent=total["rear"],
+        delta=MOUNTS["between"].travel(ds1, ds2),
+        delta1=MOUNTS["front"].travel(ds1, ds2),
+        delta2=MOUNTS["rear"].travel(ds1, ds2),
+        Fk1=lever[0]["spring"],
+        Fk2=lever[1]["spring"],
+        Fd1=lever[0]["damper"],
+        Fd2=lever[1]["damper"],
     )
 
 

@@ -7,10 +7,12 @@ is typed in as a result: the linear relations are read off the expansion.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import sympy as sp
 
+from .algebra import linear_root
 from .symbols import S
 
 __all__ = ["SwingarmKinematics", "exact_height", "taylor_height", "swingarm", "derive"]
@@ -49,10 +51,10 @@ def swingarm(
     h_taylor = taylor_height(l, alpha0)
     # Dh = (h + Dh) - h with alpha - alpha0 = Dalpha (eq 2 minus eq 1)
     dh_expr = sp.expand((h_taylor - h_exact).subs(a, alpha0 + dalpha))
-    dalpha_expr = sp.solve(sp.Eq(dh, dh_expr), dalpha)
-    if len(dalpha_expr) != 1:
-        raise RuntimeError("linearized swingarm kinematics is not uniquely invertible")
-    dalpha_of_dh = dalpha_expr[0]
+    try:  # the first-order expansion is linear in Dalpha
+        dalpha_of_dh = linear_root(sp.Eq(dh, dh_expr), dalpha)
+    except ValueError as exc:
+        raise RuntimeError("linearized swingarm kinematics is not uniquely invertible") from exc
     ds_of_dh = d * dalpha_of_dh  # arc travel of the lever tip, eq 4
     return SwingarmKinematics(
         h_exact=h_exact,
@@ -65,7 +67,12 @@ def swingarm(
 
 
 def derive() -> dict[str, SwingarmKinematics]:
-    """Both swingarms: ``{"front": ..., "rear": ...}``."""
+    """Both swingarms: ``{"front": ..., "rear": ...}`` (derived once per process)."""
+    return dict(_derive())
+
+
+@functools.cache
+def _derive() -> dict[str, SwingarmKinematics]:
     return {
         "front": swingarm(S.l1, S.alpha1, S.d1, S.Dh1, S.Dalpha1),
         "rear": swingarm(S.l2, S.alpha2, S.d2, S.Dh2, S.Dalpha2),

@@ -2,8 +2,9 @@
 
 The force/moment route of ``free_bodies`` -> ``balances`` (and :mod:`derivation.exact`) is derived a
 second time from energies: kinetic energy of the chassis (and the unsprung masses), the spring
-potentials ``F0*delta + k*delta**2/2`` (preload included), gravity, the Rayleigh dissipation
-``c*deltadot**2/2`` and the generalized forces of the traction/brake forces from the virtual work of
+potentials of the layout's elements (:meth:`derivation.elements.Element.potential`, preload
+included, e.g. ``F0*delta + k*delta**2/2``), gravity, their Rayleigh dissipation (e.g.
+``c*deltadot**2/2``) and the generalized forces of the traction/brake forces from the virtual work of
 their contact points (points of the swingarm, ``v2pt_theory``); with tyred wheels the surge row
 gives the machine's acceleration and each unsprung mass's d'Alembert force ``-m_i Xddot`` does
 virtual work at its arm's axle. Preloads (and static tyre loads) are
@@ -24,6 +25,7 @@ import sympy as sp
 from sympy.physics import mechanics as me
 
 from . import free_bodies, kinematics
+from .elements import MOUNTS
 from .symbols import S
 
 __all__ = ["LagrangeModel", "derive", "conservative_condition"]
@@ -58,22 +60,16 @@ def conservative_condition(layout: free_bodies.Layout | None = None) -> dict[str
     return out
 
 
-def _springs(layout, ds1, ds2):
-    delta, delta1, delta2 = -(ds1 + ds2), -ds1, -ds2
-    V, D = sp.S.Zero, sp.S.Zero
-    pre = []
+def _springs(layout: free_bodies.Layout, ds1: sp.Expr, ds2: sp.Expr):
+    """Potential and Rayleigh dissipation of the layout's elements (preloads included), from the
+    same element list as the force route but through their energies, and the preloads."""
     t = me.dynamicsymbols._t
-    if layout.interconnection:
-        f0 = S.F0 if not layout.independent else 0
-        V += f0 * delta + S.k * delta**2 / 2
-        D += S.c * sp.diff(delta, t) ** 2 / 2
-        if not layout.independent:
-            pre.append(S.F0)
-    if layout.independent:
-        V += S.F10 * delta1 + S.k1 * delta1**2 / 2 + S.F20 * delta2 + S.k2 * delta2**2 / 2
-        D += S.c1 * sp.diff(delta1, t) ** 2 / 2 + S.c2 * sp.diff(delta2, t) ** 2 / 2
-        pre += [S.F10, S.F20]
-    return V, D, pre
+    V, D = sp.S.Zero, sp.S.Zero
+    for e in layout.elements:
+        x = MOUNTS[e.mount].travel(ds1, ds2)
+        V += e.potential(x)
+        D += e.dissipation(sp.diff(x, t))
+    return V, D, list(layout.preloads)
 
 
 def _chain_forces(N, B, pivot, axle, contact, arm) -> list:

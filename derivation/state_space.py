@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from . import equations_of_motion
-from .free_bodies import LAYOUTS
+from .layouts import LAYOUTS, absent_outputs
 from .symbols import S, info
 
 __all__ = [
@@ -163,12 +163,8 @@ def from_layout(layout_name: str) -> ModelSpec:
         "yddot": "heave acceleration of the centre of mass",
         "thetaddot": "pitch acceleration",
     }
-    if not layout.interconnection:
-        for key in ("F", "delta"):
-            outputs.pop(key), units.pop(key), desc.pop(key)
-    if not layout.independent:
-        for key in ("F1", "F2", "delta1", "delta2"):
-            outputs.pop(key), units.pop(key), desc.pop(key)
+    for key in absent_outputs(layout):
+        outputs.pop(key), units.pop(key), desc.pop(key)
     statics: dict[str, sp.Expr] = {"R1_static": st.R1, "R2_static": st.R2}
     statics.update({s.name: e for s, e in st.preloads.items()})
     statics["residual_moment"] = st.residual_moment

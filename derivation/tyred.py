@@ -33,7 +33,9 @@ from dataclasses import dataclass, replace
 
 import sympy as sp
 
-from . import balances, chain_drive, equations_of_motion, free_bodies
+from . import balances, equations_of_motion, free_bodies
+from .algebra import linear_root
+from .components import DRIVES, Drive
 from .symbols import S
 
 __all__ = [
@@ -66,7 +68,7 @@ def wheel_balance(
     """Newton's law of one wheel (vertical forces: tyre up, weight and arm load down), solved for zddot."""
     P, N = sp.Dummy("P"), sp.Dummy("N")  # solved with placeholders: the balance is linear in zddot
     forces = [P, -mass * S.g, -N]
-    (sol,) = sp.solve(sp.Eq(mass * zddot, sp.Add(*forces)), zddot)
+    sol = linear_root(sp.Eq(mass * zddot, sp.Add(*forces)), zddot)
     return sol.subs({P: tyre_force, N: arm_force})
 
 
@@ -101,7 +103,7 @@ def longitudinal_inertia(
         axle_from_com = {1: (S.L1, S.rho1 - S.H), 2: (-S.L2, S.rho2 - S.H)}
     body = _unsprung_dalembert(axle_from_com)
     surge = balances.derive(body).surge  # m xddot = Ft2 - Fb1 - Fb2 - (m1 + m2) xddot
-    (a,) = sp.solve(surge, S.xddot)
+    a = linear_root(surge, S.xddot)
     arm = _unsprung_dalembert(axle_from_pivot)
     return LongitudinalInertia(
         acceleration=sp.factor(a), arm_loads={"front": arm[:1], "rear": arm[1:]}, body_loads=body
@@ -133,10 +135,11 @@ def tyre_force(static: sp.Expr, kt: sp.Symbol, ct: sp.Symbol, i: int) -> sp.Expr
     return static + kt * (zr - z) + ct * (zrd - zd)
 
 
-def derive(layout: free_bodies.Layout) -> TyredEquations:
+def derive(layout: free_bodies.Layout, drive: Drive = DRIVES["chain"]) -> TyredEquations:
+    """The linear tyred equations of a layout with a drive."""
     inertia = longitudinal_inertia()
     acc = {S.xddot: inertia.acceleration}
-    fb = chain_drive.free_bodies_with_chain(layout, inertia.arm_loads)
+    fb = drive.free_bodies(layout, inertia.arm_loads)
     fb = replace(fb, R1=fb.R1.subs(acc), R2=fb.R2.subs(acc))
     wb = balances.derive(inertia.body_loads)
     wb = replace(wb, heave=wb.heave.subs(acc), pitch=wb.pitch.subs(acc), surge=wb.surge.subs(acc))

@@ -336,7 +336,8 @@ def _zero(e: sp.Expr) -> bool:
 
 
 def _tidy(e: sp.Expr) -> sp.Expr:
-    return sp.factor(sp.cancel(e))
+    """The residual as one cancelled fraction (factoring it for display cost more than the check)."""
+    return sp.cancel(e)
 
 
 def _fmt_subs(sub: dict) -> str:

@@ -43,3 +43,11 @@ def checkout_left_alone():
             + (f" and {len(changed) - 10} more" if len(changed) > 10 else ""),
             pytrace=False,
         )
+
+
+@pytest.fixture(scope="session")
+def derived_entry():
+    """The derive cache's entry of the current sources (derived at most once per test run)."""
+    from tests._derived import entry
+
+    return entry()

@@ -1,0 +1,33 @@
+"""The session's one derivation, from the derive cache (:mod:`derivation.cache`).
+
+The tests read the model specs and verification records that ``make derive`` computed, instead
+of deriving again: the first test process to ask derives (under the cache's lock, so parallel
+workers wait for it) when the cache holds no valid entry for the current sources; every later
+ask reads the entry.
+"""
+
+from __future__ import annotations
+
+import functools
+
+from derivation import cache
+
+
+@functools.cache
+def entry() -> cache.Entry:
+    return cache.entry(quiet=True)
+
+
+@functools.cache
+def specs() -> dict:
+    """``(name, kinematics, wheels) -> ModelSpec`` of every generated model."""
+    return entry().specs()
+
+
+def spec(name: str, kinematics: str = "linear", wheels: str = "rigid"):
+    return specs()[(name, kinematics, wheels)]
+
+
+@functools.cache
+def records() -> list:
+    return entry().records()

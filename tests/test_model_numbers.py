@@ -1,0 +1,75 @@
+"""The generated models keep their numbers across derivation refactors (1e-12).
+
+``tests/data/model_numbers.json`` was written by ``tests/_model_numbers.py`` from the generated
+tree before the derivation moved onto its components (:mod:`derivation.elements`,
+:mod:`derivation.layouts`, :mod:`derivation.assemble`); here today's generated functions are
+evaluated at the same points. A change of any model's ode, outputs, statics or the drive ratios
+beyond 1e-12 (relative to the largest entry of the vector) fails.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from tests._model_numbers import DATA, ROOT, load_module
+
+SNAPSHOT = json.loads(DATA.read_text())
+GENERATED = ROOT / "generated"
+
+
+def _close(got, want, what):
+    got, want = np.asarray(got, dtype=float), np.asarray(want, dtype=float)
+    assert got.shape == want.shape, what
+    assert np.all(np.isfinite(want)), what
+    scale = max(np.abs(want).max(), 1e-300)
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * scale, err_msg=what)
+
+
+@pytest.mark.parametrize("key", sorted(SNAPSHOT["models"]))
+def test_model_keeps_its_numbers(key):
+    entry = SNAPSHOT["models"][key]
+    mod = load_module(GENERATED / f"{entry['module']}.py")
+    names = entry["names"]
+    assert list(mod.STATE_NAMES) == names["x"]
+    assert list(mod.INPUT_NAMES) == names["u"]
+    assert list(mod.PARAMETER_NAMES) == names["p"]
+    assert list(mod.OUTPUT_NAMES) == names["outputs"]
+    assert list(mod.STATICS_NAMES) == names["statics"]
+    for row in entry["points"]:
+        a = row["args"]
+        _close(np.array(mod.ode()(a["x"], a["u"], a["p"])).ravel(), row["values"]["ode"], "ode")
+        out = np.array(mod.outputs()(a["x"], a["u"], a["p"])).ravel()
+        _close(out, row["values"]["outputs"], "outputs")
+        _close(np.array(mod.statics()(a["p"])).ravel(), row["values"]["statics"], "statics")
+
+
+def test_drive_ratios_keep_their_numbers():
+    drive = load_module(GENERATED / "drive.py")
+    assert sorted(drive.PARAMETER_NAMES) == sorted(SNAPSHOT["drive"])
+    for name, rows in SNAPSHOT["drive"].items():
+        params = drive.PARAMETER_NAMES[name]
+        for row in rows:
+            got = float(getattr(drive, name)()([row["p"][n] for n in params]))
+            _close([got], [row["value"]], name)
+
+
+def test_thesis_readings_keep_their_numbers():
+    readings = load_module(GENERATED / "thesis_readings.py")
+    assert sorted(n for n, _ in readings.READINGS) == sorted(SNAPSHOT["readings"])
+    for name, rows in SNAPSHOT["readings"].items():
+        fn = getattr(readings, "ode_" + name.replace("-", "_"))()
+        for row in rows:
+            a = row["args"]
+            _close(np.array(fn(a["x"], a["u"], a["p"])).ravel(), row["xdot"], name)
+
+
+def test_the_comparison_sees_a_planted_change(tmp_path):
+    """A model whose numbers moved by 1e-9 relative fails the comparison above."""
+    key = sorted(SNAPSHOT["models"])[0]
+    row = SNAPSHOT["models"][key]["points"][0]
+    want = np.array(row["values"]["ode"])
+    with pytest.raises(AssertionError):
+        _close(want * (1 + 1e-9) + 1e-9 * np.abs(want).max(), want, "planted")
