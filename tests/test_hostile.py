@@ -978,8 +978,8 @@ def test_simulate_option_ranges(capsys, opt, value, word):
 
 
 def test_batch_duration_below_resolution():
-    from icsus._engine import maneuver as batch_maneuver
     from icsus.errors import ManeuverError
+    from icsus.maneuvers import maneuver as batch_maneuver
 
     with pytest.raises(ManeuverError, match="resolution"):
         batch_maneuver("braking", duration=1e-300)

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus import _engine as E
+from icsus import maneuvers as MV
+from icsus import trajectory as TR
 from icsus.cli import main
 from icsus.errors import ParameterError
 from icsus.optimize import (
@@ -36,7 +37,7 @@ def _conventional_problem():
         model=icsus.model("conventional"),
         params=ps,
         design=[DesignVariable("k1", 2e4, 4e5, 1.5e5), DesignVariable("k2", 2e4, 6e5, 1e5)],
-        maneuvers=[E.maneuver("traction-step", duration=20.0, n_samples=21)],
+        maneuvers=[MV.maneuver("traction-step", duration=20.0, n_samples=21)],
         objective="abs_final_theta",
         heave_band_hz=(0.5, FMAX),
     )
@@ -92,7 +93,7 @@ def test_example_problem_solves_and_respects_constraints():
     start = {d.name: pb.params[d.name] for d in pb.design}
     assert (
         heave_frequency(
-            pb.model, E.split_values(pb.model, pb.maneuvers[0], {**pb.params, **start})[0]
+            pb.model, TR.split_values(pb.model, pb.maneuvers[0], {**pb.params, **start})[0]
         )
         > hi
     )

@@ -23,12 +23,12 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus import _engine as E
 from icsus import distributed as D
 from icsus import maneuvers as MV
 from icsus import metrics as MT
 from icsus import params as PR
 from icsus import sweep as SW
+from icsus import trajectory as TR
 from icsus.errors import EquilibriumError, ManeuverError, ParameterError
 from icsus.sensitivity import sensitivity
 from icsus.simulate import simulate
@@ -77,7 +77,7 @@ def _simulated(model, name, settings, duration, n, names, row, base=PS):
 def _matrix_case(layout, kinematics, name, base=PS, varied=None):
     settings, duration, n, metrics = CASES[name]
     m = icsus.model(layout, kinematics)
-    man = E.maneuver(name, duration=duration, n_samples=n, settings=settings)
+    man = MV.maneuver(name, duration=duration, n_samples=n, settings=settings)
     names, rows = varied or VARIED[layout]
     if kinematics == "exact" and varied is None:
         assert "alpha1" not in m.parameter_names  # reaches the model through the pivots
@@ -186,7 +186,7 @@ def test_no_equilibrium_is_refused_by_every_route():
     """alpha1 away from the sport value breaks the interconnected layout's pitch-free stance
     (d2 is not re-derived): simulate refuses with the residual moment, the sweep gives NaN."""
     m = icsus.model("interconnected")
-    man = E.maneuver("traction-step", duration=0.5, n_samples=51)
+    man = MV.maneuver("traction-step", duration=0.5, n_samples=51)
     got = SW.evaluate(m, PS, ["alpha1"], np.array([[0.2], [PS["alpha1"]]]), man, ["final_y"])
     assert np.isnan(got[0, 0]) and np.isfinite(got[1, 0])
     with pytest.raises(EquilibriumError, match="residual pitching moment"):
@@ -220,7 +220,7 @@ def test_cli_set_equals_sweep_over_alpha1_and_l2(tmp_path, capsys):
 def test_dask_sweep_of_a_non_default_road_equals_the_in_process_sweep(tmp_path):
     """``--setting cls=E --setting v=25`` reaches the Dask workers (they ran class C before)."""
     m = icsus.model("conventional")
-    man = E.maneuver("road", duration=0.5, settings={"cls": "E", "v": "25"})
+    man = MV.maneuver("road", duration=0.5, settings={"cls": "E", "v": "25"})
     varies = [SW.parse_vary("c1=8e3:12e3:3")]
     local = SW.sweep(m, PS, varies, man, ["rms_wk_accel", "min_R1"])
     dask = D.sweep(
@@ -228,7 +228,7 @@ def test_dask_sweep_of_a_non_default_road_equals_the_in_process_sweep(tmp_path):
     )
     for k in ("rms_wk_accel", "min_R1"):
         np.testing.assert_array_equal(dask[k].values, local[k].values)
-    default = SW.sweep(m, PS, varies, E.maneuver("road", duration=0.5), ["rms_wk_accel"])
+    default = SW.sweep(m, PS, varies, MV.maneuver("road", duration=0.5), ["rms_wk_accel"])
     assert not np.allclose(default["rms_wk_accel"].values, local["rms_wk_accel"].values)
 
 
@@ -245,27 +245,27 @@ def _other_value(default):
     return 0.5 * default if default else 0.3
 
 
-@pytest.mark.parametrize("name", list(E.MANEUVERS))
+@pytest.mark.parametrize("name", list(MV.BATCH_MANEUVERS))
 def test_every_setting_reaches_the_digest_and_the_workers(name):
     """A setting the batch routes do not carry to the workers, or leave out of the digest, fails
     here; one they cannot honour must be refused, never dropped."""
     m = icsus.model("conventional")
-    base = E.maneuver(name, duration=0.5, n_samples=51)
+    base = MV.maneuver(name, duration=0.5, n_samples=51)
     vals = np.array([[1.0e4]])
     digest = D.definition(m, PS, ["c1"], vals, base, ["min_R1"]).digest
     for f in dataclasses.fields(MV.MANEUVERS[name]):
         value = _other_value(f.default)
         try:
-            man = E.maneuver(name, duration=0.5, n_samples=51, settings={f.name: value})
+            man = MV.maneuver(name, duration=0.5, n_samples=51, settings={f.name: value})
         except ManeuverError as exc:
             assert "cannot be honoured" in str(exc) and f.name in str(exc)
             continue
-        assert man.settings[f.name] == value
-        back = E.from_description(D.definition(m, PS, ["c1"], vals, man, ["min_R1"])["maneuver"])
+        assert man.settings()[f.name] == value
+        back = MV.from_description(D.definition(m, PS, ["c1"], vals, man, ["min_R1"])["maneuver"])
         assert back == man, f.name
         assert D.definition(m, PS, ["c1"], vals, man, ["min_R1"]).digest != digest, f.name
     for grid in ({"duration": 0.6, "n_samples": 51}, {"duration": 0.5, "n_samples": 61}):
-        other = E.maneuver(name, settings={}, **grid)
+        other = MV.maneuver(name, settings={}, **grid)
         assert D.definition(m, PS, ["c1"], vals, other, ["min_R1"]).digest != digest
 
 
@@ -289,13 +289,13 @@ def test_every_derived_default_is_derived_again_per_variant(derived):
 
 def test_every_model_parameter_reaches_the_batch_vector():
     """Every parameter of every model (and the manoeuvre magnitude) varies its own entry."""
-    man = E.maneuver("braking", duration=0.5, n_samples=51)
+    man = MV.maneuver("braking", duration=0.5, n_samples=51)
     for key in icsus.catalogue():
         m = icsus.model(*key)
         names = [*m.parameter_names, *man.inputs]
         for n in names:
             vals = np.array([[PS[n] * 1.01 + 1e-3]])
-            P, A = E.variant_vectors(m, man, PS, [n], vals)
+            P, A = TR.variant_vectors(m, man, PS, [n], vals)
             full = np.concatenate([P[:, 0], A[:, 0]])
             assert full[names.index(n)] == vals[0, 0], (key, n)
 
@@ -304,7 +304,7 @@ def test_every_way_of_giving_a_value_refuses_it_in_the_same_words():
     """--set, --vary (sweep values and bounds), with_values and optimizer bounds."""
     want = "alpha1 = 1.6 rad is non-physical: it must satisfy |value| < 90 deg"
     m = icsus.model("conventional")
-    man = E.maneuver("traction-step", duration=0.5, n_samples=51)
+    man = MV.maneuver("traction-step", duration=0.5, n_samples=51)
     with pytest.raises(ParameterError, match=want.replace("|", r"\|")):
         PR.load_params(builtin="sport", overrides=["alpha1=1.6"])
     with pytest.raises(ParameterError, match=want.replace("|", r"\|")):
@@ -341,7 +341,7 @@ def test_sensitivity_differentiates_through_the_derived_geometry(kinematics):
     """d metric / d alpha1 includes r1 = l1 cos alpha1 (linear) or the pivots (exact): it equals
     the central difference of the sweep, whose variants derive them again."""
     m = icsus.model("conventional", kinematics)
-    man = E.maneuver("traction-step", duration=1.0, n_samples=101)
+    man = MV.maneuver("traction-step", duration=1.0, n_samples=101)
     grad = sensitivity(m, PS, man, "min_R1", ["alpha1"], tol=TOL).gradient["alpha1"]
     h = 1e-5
     a = PS["alpha1"]
@@ -357,7 +357,7 @@ def test_sensitivity_takes_the_one_manoeuvre_type():
     m = icsus.model("conventional")
     man = icsus.maneuver("braking", ramp=0.2)
     got = sensitivity(m, PS, man, "peak_abs_theta", ["c1"])
-    grid = E.maneuver(man)
+    grid = TR.batch(man)
     assert (grid.duration, grid.n_samples, grid.ramp_s) == (20.0, 2001, 0.2)
     want = SW.evaluate(m, PS, ["c1"], np.array([[PS["c1"]]]), grid, ["peak_abs_theta"])
     assert got.value == pytest.approx(want[0, 0], rel=RTOL)

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus import _engine as E
+from icsus import maneuvers as MV
 from icsus import metrics as MT
+from icsus import trajectory as TR
 from icsus.cli import main
 from icsus.params import builtin
 from icsus.sensitivity import mode_sensitivities, sensitivity
@@ -18,7 +19,7 @@ PS = builtin("sport")
 
 
 def _metric(m, M, params, metric):
-    S = E.simulate_signals(m, M, *E.split_values(m, M, params), tol=1e-12)
+    S = TR.simulate_signals(m, M, *TR.split_values(m, M, params), tol=1e-12)
     return MT.metric_values(S, [metric])[0]
 
 
@@ -41,7 +42,7 @@ CASES = [
 @pytest.mark.parametrize(("name", "man", "metric", "wrt"), CASES)
 def test_ad_gradient_matches_central_differences(name, man, metric, wrt):
     m = icsus.model(name)
-    M = E.maneuver(man, duration=2.0, n_samples=201)
+    M = MV.maneuver(man, duration=2.0, n_samples=201)
     adj = sensitivity(m, PS, M, metric, wrt, mode="adjoint", tol=1e-12)
     fwd = sensitivity(m, PS, M, metric, wrt, mode="forward", tol=1e-12)
     for n in wrt:
@@ -54,7 +55,7 @@ def test_ad_gradient_matches_central_differences(name, man, metric, wrt):
 def test_traction_magnitude_elasticity_is_one_for_linear_model():
     # final pitch is linear in Ft2 (linear model, zero initial state): elasticity exactly 1
     m = icsus.model("hybrid")
-    M = E.maneuver("traction-step", duration=2.0, n_samples=201)
+    M = MV.maneuver("traction-step", duration=2.0, n_samples=201)
     s = sensitivity(m, PS, M, "final_theta", ["Ft2"])
     assert s.elasticity["Ft2"] == pytest.approx(1.0, rel=1e-7)
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus import _engine as E
 from icsus import gsa
+from icsus import maneuvers as MV
 from icsus.errors import ParameterError
 from icsus.params import builtin
 
@@ -58,7 +58,7 @@ def test_morris_screens_out_the_inert_input():
 def test_model_function_sobol_sums_and_ranks():
     ps = builtin("sport")
     m = icsus.model("hybrid")
-    M = E.maneuver("braking", duration=2.0, n_samples=201)
+    M = MV.maneuver("braking", duration=2.0, n_samples=201)
     bounds = {"H": (0.6, 0.8), "k1": (150e3, 210e3), "I": (34.0, 36.0)}
     res = gsa.sobol(gsa.model_function(m, ps, list(bounds), M, "peak_abs_theta"), bounds, 256)
     assert max(res.ST, key=res.ST.get) == "H"  # CoM height sets the braking pitch moment

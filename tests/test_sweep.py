@@ -7,9 +7,10 @@ import pytest
 import scipy.linalg
 
 import icsus
-from icsus import _engine as E
+from icsus import maneuvers as MV
 from icsus import metrics as MT
 from icsus import sweep as SW
+from icsus import trajectory as TR
 from icsus.cli import main
 from icsus.errors import ManeuverError, ParameterError
 from icsus.params import builtin
@@ -30,29 +31,29 @@ def test_batched_expm_matches_scipy():
 @pytest.mark.parametrize("man", ["traction-step", "braking"])
 def test_discrete_sweep_matches_cvodes_single_runs(name, man):
     m = icsus.model(name)
-    M = E.maneuver(man, duration=4.0, n_samples=401)
+    M = MV.maneuver(man, duration=4.0, n_samples=401)
     names = ["c", "I", M.inputs[0]] if name != "conventional" else ["c1", "k2", "I"]
     rng = np.random.default_rng(1)
     vals = np.array([PS[n] for n in names]) * rng.uniform(0.7, 1.3, (4, 3))
     got = SW.evaluate(m, PS, names, vals, M, ALL, method="discrete")
     for i in range(vals.shape[0]):
-        p, a = E.split_values(m, M, {**PS, **dict(zip(names, vals[i], strict=True))})
-        S = E.simulate_signals(m, M, p, a, tol=1e-12)
+        p, a = TR.split_values(m, M, {**PS, **dict(zip(names, vals[i], strict=True))})
+        S = TR.simulate_signals(m, M, p, a, tol=1e-12)
         want = MT.metric_values(S, ALL)
         np.testing.assert_allclose(got[i], want, rtol=1e-6)
 
 
 def test_ramp_not_on_grid_is_close_but_documented_approximation():
     m = icsus.model("hybrid")
-    M = E.maneuver("braking", duration=2.0, n_samples=201, ramp_s=0.255)
+    M = MV.maneuver("braking", duration=2.0, n_samples=201, ramp_s=0.255)
     got = SW.evaluate(m, PS, ["c1"], np.array([[PS["c1"]]]), M, ["peak_abs_theta"])
-    S = E.simulate_signals(m, M, *E.split_values(m, M, PS), tol=1e-12)
+    S = TR.simulate_signals(m, M, *TR.split_values(m, M, PS), tol=1e-12)
     np.testing.assert_allclose(got[0], MT.metric_values(S, ["peak_abs_theta"]), rtol=1e-3)
 
 
 def test_integrate_method_agrees_and_order_independent():
     m = icsus.model("hybrid")
-    M = E.maneuver("traction-step", duration=3.0, n_samples=301)
+    M = MV.maneuver("traction-step", duration=3.0, n_samples=301)
     vals = np.array([[1.5e5, 9e3], [2.0e5, 1.2e4], [1.0e5, 7e3]])
     a = SW.evaluate(m, PS, ["k1", "c1"], vals, M, ALL, method="integrate", tol=1e-11)
     b = SW.evaluate(m, PS, ["k1", "c1"], vals[::-1], M, ALL, chunk=1)[::-1]
@@ -61,7 +62,7 @@ def test_integrate_method_agrees_and_order_independent():
 
 def test_no_equilibrium_variants_are_nan():
     m = icsus.model("interconnected")
-    M = E.maneuver("traction-step", duration=1.0, n_samples=101)
+    M = MV.maneuver("traction-step", duration=1.0, n_samples=101)
     vals = np.array([[PS["d1"]], [PS["d1"] * 1.1]])
     r = SW.evaluate(m, PS, ["d1"], vals, M, ["final_y"])
     assert np.isfinite(r[0, 0]) and np.isnan(r[1, 0])
@@ -70,7 +71,7 @@ def test_no_equilibrium_variants_are_nan():
 def test_sweep_dataset_and_netcdf_roundtrip(tmp_path):
     xr = pytest.importorskip("xarray")
     m = icsus.model("hybrid")
-    M = E.maneuver("braking", duration=2.0, n_samples=201)
+    M = MV.maneuver("braking", duration=2.0, n_samples=201)
     varies = [SW.parse_vary("k1=1e5:3e5:3"), SW.parse_vary("c1=5 N*s/mm:15e3:2")]
     ds = SW.sweep(m, PS, varies, M, ["peak_abs_theta", "min_R2"])
     assert ds["peak_abs_theta"].dims == ("k1", "c1") and ds["peak_abs_theta"].shape == (3, 2)
@@ -91,13 +92,13 @@ def test_parse_vary_rejects(bad):
 
 def test_api_rejects_unknown_names():
     m = icsus.model("hybrid")
-    M = E.maneuver("traction-step")
+    M = MV.maneuver("traction-step")
     with pytest.raises(ParameterError, match="unknown metric"):
         SW.evaluate(m, PS, ["k1"], np.ones((1, 1)), M, ["nope"])
     with pytest.raises(ParameterError, match="unknown parameter"):
         SW.evaluate(m, PS, ["kk"], np.ones((1, 1)), M, ["final_y"])
     with pytest.raises(ManeuverError):
-        E.maneuver("wheelie")
+        MV.maneuver("wheelie")
 
 
 def _one_line_exit2(capsys, argv):
@@ -156,7 +157,7 @@ def test_engine_manoeuvres_match_icsus_simulate(man):
 
     m = icsus.model("hybrid")
     ps = PS.with_values(Fb1=1500.0)
-    M = E.maneuver(man, duration=3.0, n_samples=301)
+    M = MV.maneuver(man, duration=3.0, n_samples=301)
     theirs = maneuver(man, force=1500.0) if man == "braking" else maneuver(man)
     r = simulate(m, ps, theirs, duration=3.0, n_samples=301, rtol=1e-11, atol=1e-13)
     got = SW.evaluate(m, ps, ["c1"], np.array([[ps["c1"]]]), M, ["peak_abs_theta", "min_R2"])[0]

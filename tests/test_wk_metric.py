@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus import _engine as E
 from icsus import comfort
+from icsus import maneuvers as MV
 from icsus import metrics as MT
 from icsus import sweep as SW
+from icsus import trajectory as TR
 from icsus.cli import main
 from icsus.errors import ManeuverError, ParameterError
 from icsus.maneuvers import InputSignals
@@ -29,7 +30,7 @@ ROAD_METRICS = list(MT.METRICS)
 
 
 def test_filter_realization_matches_weighting_response():
-    A, B, C = E.wk_realization()
+    A, B, C = MT.wk_realization()
     f = np.array([0.1, 0.5, 1.0, 2.0, 4.0, 8.0, 12.5, 31.5, 80.0, 250.0])
     got = np.array([C @ np.linalg.solve(2j * np.pi * fi * np.eye(A.shape[0]) - A, B) for fi in f])
     want = comfort.weighting_response(f, "Wk")
@@ -40,8 +41,8 @@ def test_filter_realization_matches_weighting_response():
 @pytest.fixture(scope="module")
 def road_run():
     m = icsus.model("conventional")
-    M = E.maneuver("road", duration=5.0, settings=ROAD)
-    S = E.simulate_signals(m, M, *E.split_values(m, M, PS), tol=1e-11)
+    M = MV.maneuver("road", duration=5.0, settings=ROAD)
+    S = TR.simulate_signals(m, M, *TR.split_values(m, M, PS), tol=1e-11)
     return m, M, S
 
 
@@ -63,8 +64,8 @@ def test_metric_matches_digital_filter_and_simulate(road_run):
 def test_digital_filter_converges_to_the_augmented_filter():
     """At 4 kHz the bilinear filter's error (~ (f/fs)^2) is 16x smaller than at 1 kHz."""
     m = icsus.model("conventional")
-    M = E.maneuver("road", duration=2.0, n_samples=8001, settings=ROAD, discard_s=0.0)
-    S = E.simulate_signals(m, M, *E.split_values(m, M, PS), tol=1e-11)
+    M = MV.maneuver("road", duration=2.0, n_samples=8001, settings=ROAD, discard_s=0.0)
+    S = TR.simulate_signals(m, M, *TR.split_values(m, M, PS), tol=1e-11)
     got = MT.metric_values(S, ["rms_wk_accel"], M)[0]
     res = simulate(m, PS, signal_maneuver("road", **ROAD), duration=2.0, n_samples=8001)
     a = comfort.weighted_rms(res.yddot, 4000.0, "Wk", 0.0)
@@ -72,7 +73,7 @@ def test_digital_filter_converges_to_the_augmented_filter():
 
 
 def _rms(m, M, params):
-    S = E.simulate_signals(m, M, *E.split_values(m, M, params), tol=1e-12)
+    S = TR.simulate_signals(m, M, *TR.split_values(m, M, params), tol=1e-12)
     return MT.metric_values(S, ["rms_wk_accel"], M)[0]
 
 
@@ -82,7 +83,7 @@ def _rms(m, M, params):
 )
 def test_ad_gradient_matches_central_differences(name, wrt):
     m = icsus.model(name)
-    M = E.maneuver("road", duration=5.0, settings=ROAD)
+    M = MV.maneuver("road", duration=5.0, settings=ROAD)
     s = sensitivity(m, PS, M, "rms_wk_accel", wrt)
     assert s.value == pytest.approx(_rms(m, M, PS), rel=1e-8)
     for n in wrt:
@@ -94,7 +95,7 @@ def test_ad_gradient_matches_central_differences(name, wrt):
 
 def test_bump_forward_and_adjoint_agree():
     m = icsus.model("hybrid")
-    M = E.maneuver("bump", duration=2.0, settings={"height": 0.03, "v": 15})
+    M = MV.maneuver("bump", duration=2.0, settings={"height": 0.03, "v": 15})
     a = sensitivity(m, PS, M, "rms_wk_accel", ["k1", "c2", "m"])
     f = sensitivity(m, PS, M, "rms_wk_accel", ["k1", "c2", "m"], mode="forward")
     for n in a.gradient:
@@ -125,14 +126,14 @@ class Held(SignalManeuver):
 @pytest.mark.parametrize("name", ["conventional", "interconnected"])
 def test_discrete_sweep_equals_cvodes_with_the_same_held_signals(name):
     m = icsus.model(name)
-    M = E.maneuver("road", duration=3.0, settings=ROAD)
+    M = MV.maneuver("road", duration=3.0, settings=ROAD)
     names = ["c1", "k2"] if name == "conventional" else ["c", "k"]
     vals = np.array([PS[n] for n in names]) * np.array([[1.0, 1.0], [0.8, 1.2]])
     got = SW.evaluate(m, PS, names, vals, M, ROAD_METRICS, method="discrete")
-    held = dataclasses.replace(M, source=Held(inner=M.source, t=tuple(M.time())))
+    held = Held(inner=M, t=tuple(M.time())).on_grid(M.duration, M.n_samples, M.discard_s)
     for i in range(vals.shape[0]):
         params = PS.with_values(**dict(zip(names, vals[i], strict=True)))
-        S = E.simulate_signals(m, held, *E.split_values(m, held, params), tol=1e-12)
+        S = TR.simulate_signals(m, held, *TR.split_values(m, held, params), tol=1e-12)
         want = MT.metric_values(S, ROAD_METRICS, held)
         # theta of the interconnected layout is round-off (the road does not drive its pitch)
         keep = [j for j, k in enumerate(ROAD_METRICS) if abs(want[j]) > 1e-9]
@@ -144,32 +145,32 @@ def test_discrete_sweep_equals_cvodes_with_the_same_held_signals(name):
 
 def test_integrate_sweep_equals_single_runs():
     m = icsus.model("hybrid")
-    M = E.maneuver("bump", duration=1.5, settings={"v": 12})
+    M = MV.maneuver("bump", duration=1.5, settings={"v": 12})
     vals = np.array([[9e3], [1.4e4]])
     got = SW.evaluate(m, PS, ["c1"], vals, M, ROAD_METRICS, method="integrate", tol=1e-11)
     for i in range(vals.shape[0]):
-        p, a = E.split_values(m, M, PS.with_values(c1=vals[i, 0]))
-        S = E.simulate_signals(m, M, p, a, tol=1e-11)
+        p, a = TR.split_values(m, M, PS.with_values(c1=vals[i, 0]))
+        S = TR.simulate_signals(m, M, p, a, tol=1e-11)
         np.testing.assert_allclose(got[i], MT.metric_values(S, ROAD_METRICS, M), rtol=1e-6)
 
 
 def test_error_cases(capsys):
     m = icsus.model("conventional")
-    brake = E.maneuver("braking", duration=1.0)
+    brake = MV.maneuver("braking", duration=1.0)
     with pytest.raises(ParameterError, match="rms_wk_accel.*road manoeuvre.*braking"):
         sensitivity(m, PS, brake, "rms_wk_accel")
-    step = E.maneuver("traction-step")
+    step = MV.maneuver("traction-step")
     with pytest.raises(ParameterError, match="rms_wk_accel.*traction-step"):
         SW.evaluate(m, PS, ["c1"], np.array([[1e4]]), step, ["rms_wk_accel"])
     with pytest.raises(ManeuverError, match="unknown setting 'foo'"):
-        E.maneuver("road", settings={"foo": 1})
+        MV.maneuver("road", settings={"foo": 1})
     with pytest.raises(ManeuverError, match="braking: unknown setting 'v'"):
-        E.maneuver("braking", settings={"v": 1})
+        MV.maneuver("braking", settings={"v": 1})
     with pytest.raises(ManeuverError, match="rear_fraction=0.2 cannot be honoured"):
-        E.maneuver("braking", settings={"rear_fraction": 0.2})
+        TR.batch(MV.maneuver("braking", settings={"rear_fraction": 0.2}))
     with pytest.raises(ManeuverError, match="discard_s"):
-        E.maneuver("road", duration=2.0, discard_s=2.0)
-    road = E.maneuver("road", duration=2.0)
+        MV.maneuver("road", duration=2.0, discard_s=2.0)
+    road = MV.maneuver("road", duration=2.0)
     with pytest.raises(ParameterError, match="L1 cannot be varied"):
         sensitivity(m, PS, road, "rms_wk_accel", ["L1"])
     with pytest.raises(ManeuverError, match="thesis-as-printed"):
@@ -207,7 +208,7 @@ def test_cli_sweep_and_sensitivity_road(tmp_path, capsys):
         PS,
         ["c1"],
         np.array([[8e3], [12e3]]),
-        E.maneuver("road", duration=2.0, settings=ROAD),
+        MV.maneuver("road", duration=2.0, settings=ROAD),
         ["rms_wk_accel"],
     )
     np.testing.assert_allclose(ds["rms_wk_accel"].values, want[:, 0], rtol=1e-12)
@@ -220,6 +221,6 @@ def test_cli_sweep_and_sensitivity_road(tmp_path, capsys):
     got = json.loads(capsys.readouterr().out)
     m = icsus.model("conventional")
     assert got["value"] == pytest.approx(
-        _rms(m, E.maneuver("road", duration=2.0, settings=ROAD), PS)
+        _rms(m, MV.maneuver("road", duration=2.0, settings=ROAD), PS)
     )
     assert got["gradient"]["c1"] > 0.0  # more front damping, harsher ride on a rough road

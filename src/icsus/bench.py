@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from . import model as _model
-from ._engine import maneuver
+from .maneuvers import maneuver
 from .metrics import SIGNALS, metric_values
 from .params import builtin
 from .sweep import evaluate
@@ -57,7 +57,7 @@ def naive_route(name: str, kinematics: str = "linear", rtol: float = 1e-11):
         mags = {n: pm[n] for n in man.inputs}
 
         def u_at(t):
-            sh = man.shape_values(np.atleast_1d(t))
+            sh = man.shape(np.atleast_1d(t))
             return [
                 mags[n] * sh[..., man.inputs.index(n)] if n in mags else 0.0 * sh[..., 0]
                 for n in unames

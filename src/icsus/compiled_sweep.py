@@ -33,8 +33,8 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from ._engine import Maneuver
 from .compiled import cached_library, compiler, model_fingerprint
+from .maneuvers import Maneuver
 from .metrics import METRICS, SIGNALS
 from .model import Model
 from .statics import start_state
@@ -191,12 +191,12 @@ def _block(model: Model, iu: tuple[int, ...], rows: tuple[int, ...], m: int, n: 
 
 
 def _stage_shapes(man: Maneuver, t0: float, m: int, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Input shapes (``Maneuver.shape_values``) at the stage times and at the covered samples."""
+    """Input shapes (``Maneuver.shape``) at the stage times and at the covered samples."""
     dt = man.dt
     hs = dt * m if m > 1 else dt / n
     ts = [t0 + s * hs + c * hs for s in range(n) for c in _C]
     tsamp = t0 + dt * np.arange(1, m + 1)
-    return man.shape_values(np.array(ts)).T, man.shape_values(tsamp).T
+    return man.shape(np.array(ts)).T, man.shape(tsamp).T
 
 
 def schedule(
@@ -210,7 +210,7 @@ def schedule(
     iu = tuple(model.input_names.index(s) for s in man.inputs)
     x = start_state(model, np.asarray(p_base, dtype=float))[0]
     u0 = np.zeros(model.nu)
-    u0[list(iu)] = a_base * man.shape_values(np.array([0.0]))[0]
+    u0[list(iu)] = a_base * man.shape(np.array([0.0]))[0]
     k1 = np.array(model.ode(x, u0, p_base)).ravel()
     # explicit steps stay inside the stability region for variants up to twice as stiff
     xs = ca.SX.sym("x", model.nx)
@@ -269,7 +269,7 @@ def _trajectory(
     A = ca.MX.sym("a", ni)
     X0 = ca.MX.sym("x0", model.nx)
     tol = ca.MX.sym("tol")
-    w0 = man.shape_values(np.array([0.0])).T
+    w0 = man.shape(np.array([0.0])).T
     u0 = [ca.MX(0)] * model.nu
     for j, i in enumerate(iu):
         u0[i] = A[j] * float(w0[j, 0])
@@ -308,9 +308,7 @@ def _compiled(model: Model, man: Maneuver, rows: tuple[int, ...], steps) -> ca.F
         model.name,
         model.kinematics,
         model.wheels,
-        man.dt,
-        man.n_samples,
-        repr(man),
+        man.key(),
         rows,
         steps,
     )
@@ -341,7 +339,7 @@ _SCHEDULES: dict[tuple, tuple[tuple[int, int], ...]] = {}
 
 def _schedule_cached(model: Model, man: Maneuver, p: np.ndarray, a: np.ndarray, tol: float):
     """:func:`schedule`, computed once per model, manoeuvre, base values and tolerance."""
-    key = (model, repr(man), p.tobytes(), a.tobytes(), float(tol))
+    key = (model, man.key(), p.tobytes(), a.tobytes(), float(tol))
     if key not in _SCHEDULES:
         if len(_SCHEDULES) > 32:
             _SCHEDULES.clear()
@@ -380,7 +378,7 @@ def batch_signals(
     Returns
     -------
     (S, ok) : (ndarray (n_variants, len(SIGNALS), n_samples), ndarray of bool) or None
-        The :data:`icsus._engine.SIGNALS` on the grid (NaN in the rows ``metrics`` do not
+        The :data:`icsus.metrics.SIGNALS` on the grid (NaN in the rows ``metrics`` do not
         read); ``ok`` is False for a variant whose local
         error estimate exceeded ``tol`` even with the steps halved three times (its signals
         must be computed by another route).

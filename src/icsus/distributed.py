@@ -16,11 +16,12 @@ from typing import Any
 
 import numpy as np
 
-from ._engine import check_names, from_description
 from .errors import GeneratedCodeError, ParameterError, SimulationError
+from .maneuvers import from_description
 from .model import Model
 from .model import model as _load_model
 from .params import ParameterSet
+from .trajectory import batch, check_names
 
 __all__ = [
     "SweepDefinition",
@@ -49,7 +50,7 @@ class SweepDefinition(dict):
     Keys: ``model, kinematics, wheels, model_fingerprint, base`` (``{name: float}``, every value
     of the base set), ``derived`` (the names of ``base`` that are derived defaults of a varied
     name, derived again per variant), ``names`` (the varied names), ``maneuver`` (every setting and the time
-    grid, :meth:`icsus._engine.Maneuver.describe`), ``metrics``, ``method``, ``route`` (the route
+    grid, :meth:`icsus.maneuvers.Maneuver.describe`), ``metrics``, ``method``, ``route`` (the route
     ``method`` resolves to where the sweep was defined and what else decides its bits,
     :func:`icsus.sweep.route`), ``grid`` (per-name points of a
     full-factorial grid, or None), ``n_variants``, ``values_sha256``, ``scheme``. Chunk size and
@@ -134,12 +135,11 @@ def definition(
 
     names = [str(n) for n in names]
     metrics = [str(m) for m in metrics]
-    from ._engine import maneuver as _maneuver
     from .metrics import check_metrics
     from .params import PARAMETER_SPECS, depends_on, derived_names
     from .sweep import route
 
-    maneuver = _maneuver(maneuver)
+    maneuver = batch(maneuver)
     check_metrics(metrics, maneuver)
     check_names(model, maneuver, names, base_params)
     values = np.asarray(values, dtype=float)

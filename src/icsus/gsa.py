@@ -7,12 +7,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._engine import Maneuver, check_names
-from ._engine import maneuver as on_grid
 from .errors import ParameterError
 from .extras import require
+from .maneuvers import Maneuver
 from .metrics import check_metrics
 from .model import Model
+from .trajectory import batch, check_names
 
 __all__ = [
     "SobolResult",
@@ -206,7 +206,7 @@ def model_function(
     """
     from .sweep import evaluate
 
-    maneuver = on_grid(maneuver)
+    maneuver = batch(maneuver)
     check_metrics([metric], maneuver)
     check_names(model, maneuver, names, base_params)
 

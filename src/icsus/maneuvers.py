@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, fields
@@ -14,7 +15,13 @@ from .errors import ManeuverError
 
 __all__ = [
     "Maneuver",
+    "Grid",
     "InputSignals",
+    "ramp",
+    "BATCH_MANEUVERS",
+    "ROAD_MANEUVERS",
+    "ROAD_INPUTS",
+    "from_description",
     "TractionStep",
     "Braking",
     "Bump",
@@ -104,19 +111,86 @@ def _wheelbase(params: Mapping[str, float], who: str) -> float:
     return wb
 
 
-def _ramp(t: ca.SX, t0: float, width: float) -> ca.SX:
-    """0 before ``t0``, linear to 1 over ``width``, 1 after (a step when ``width`` is 0)."""
+def ramp(t, t0: float, width: float):
+    """0 before ``t0``, linear to 1 over ``width``, 1 after (a step at ``t0`` when ``width`` is 0).
+
+    The one ramp of every route: ``t`` is a numpy array (the discrete and compiled batch
+    routes, the naive benchmark) or a CasADi expression (the integrated routes).
+    """
+    symbolic = isinstance(t, ca.SX | ca.MX | ca.DM)
+    xp = ca if symbolic else np
+    if not symbolic:
+        t = np.asarray(t, dtype=float)
     if width <= 0:
-        return ca.if_else(t >= t0, 1.0, 0.0)
-    return ca.fmin(ca.fmax((t - t0) / width, 0.0), 1.0)
+        return ca.if_else(t >= t0, 1.0, 0.0) if symbolic else np.where(t >= t0, 1.0, 0.0)
+    return xp.fmin(xp.fmax((t - t0) / width, 0.0), 1.0)
+
+
+def _columns(t, cols: list):
+    """Unit shapes as numpy ``(len(t), len(cols))`` or a CasADi column ``(len(cols), 1)``."""
+    if isinstance(t, ca.SX | ca.MX | ca.DM):
+        return ca.vertcat(*cols) if cols else type(t)(0, 1)
+    n = np.atleast_1d(np.asarray(t, dtype=float)).size
+    return np.stack([np.broadcast_to(c, (n,)) for c in cols], axis=-1) if cols else np.zeros((n, 0))
+
+
+#: The manoeuvres of the batch routes (sweep, Dask, sensitivity, gsa, optimize, bench).
+BATCH_MANEUVERS: tuple[str, ...] = ("traction-step", "braking", "bump", "road")
+
+#: Manoeuvres that drive the road inputs (the batch routes hold L1, L2 fixed on them).
+ROAD_MANEUVERS: tuple[str, ...] = ("bump", "road")
+
+#: The model inputs a road manoeuvre drives: road heights (m) and rates (m/s) under each wheel.
+ROAD_INPUTS: tuple[str, ...] = ("zr1", "zr2", "zr1dot", "zr2dot")
+
+#: Output grid spacing of road manoeuvres when no sample count is given, s (as icsus.simulate).
+ROAD_DT = 1.0e-3
+
+#: Default time grid of the batch routes: duration, s, and samples of the force manoeuvres.
+DEFAULT_DURATION = 20.0
+DEFAULT_SAMPLES = 2001
 
 
 @dataclass(frozen=True)
+class Grid:
+    """The time grid a batch route observes a manoeuvre on.
+
+    Attributes
+    ----------
+    duration : float
+        Simulated time, s.
+    n_samples : int
+        Samples of the grid, including t = 0 and t = duration.
+    discard_s : float
+        Start of the record left out of ``rms_wk_accel``, s (0 for force manoeuvres).
+    """
+
+    duration: float
+    n_samples: int
+    discard_s: float
+
+
+@dataclass(frozen=True, eq=False, repr=False)
 class Maneuver:
-    """Base class: every field is a setting; :meth:`prepare` builds the signals for one run."""
+    """Base class of the one manoeuvre type: every field is a setting.
+
+    :meth:`prepare` builds the signals of one run (:func:`icsus.simulate.simulate`). The batch
+    routes (sweep, Dask, sensitivity, gsa, optimize, bench) read the same object: the inputs
+    whose magnitudes are parameters (:attr:`inputs`), their unit shapes in numpy and CasADi
+    (:meth:`shape`), the breakpoints, and the time grid it is observed on (:meth:`on_grid`;
+    the grid is not a setting, so :meth:`settings` and ``dataclasses.fields`` do not list it).
+    """
 
     name: ClassVar[str] = ""
     summary: ClassVar[str] = ""
+    #: Inputs whose magnitudes the batch routes take from the parameter set (varied like any
+    #: parameter); their unit shapes are :meth:`shape`.
+    inputs: ClassVar[tuple[str, ...]] = ()
+    #: ``(setting, input)``: the setting that, when given, fixes the magnitude of ``input``.
+    magnitude_setting: ClassVar[tuple[str, str] | None] = None
+    #: Settings the batch routes need at these values (they start from rest at t = 0 with the
+    #: shapes of :meth:`shape`); any other value is refused by :meth:`on_grid`.
+    batch_fixed: ClassVar[dict[str, Any]] = {}
 
     def __post_init__(self) -> None:
         self.validate()
@@ -136,6 +210,184 @@ class Maneuver:
         """Signals for a run of ``duration`` seconds with parameter set ``params`` (SI values)."""
         raise NotImplementedError
 
+    # -- identity: the settings and the grid --------------------------------------------------
+    def key(self) -> tuple:
+        """What defines the manoeuvre: its class, settings and grid (hashable; cache keys)."""
+        items = tuple((k, _hashable(v)) for k, v in self.settings().items())
+        return (type(self).__module__, type(self).__qualname__, items, self.grid)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Maneuver) and self.key() == other.key()
+
+    def __hash__(self) -> int:
+        return hash(self.key())
+
+    def __repr__(self) -> str:
+        body = ", ".join(f"{k}={v!r}" for k, v in self.settings().items())
+        grid = "" if self.grid is None else f", grid={self.grid!r}"
+        return f"{type(self).__name__}({body}{grid})"
+
+    # -- the batch view ------------------------------------------------------------------------
+    @property
+    def is_road(self) -> bool:
+        """True for the road manoeuvres (:data:`ROAD_MANEUVERS`; known by name)."""
+        return self.name in ROAD_MANEUVERS
+
+    @property
+    def driven(self) -> tuple[str, ...]:
+        """The model inputs the manoeuvre drives on the batch routes."""
+        return ROAD_INPUTS if self.is_road else self.inputs
+
+    @property
+    def ramp_s(self) -> float:
+        """Rise time of the batch shape, s (the braking setting ``ramp``; 0 otherwise)."""
+        return 0.0
+
+    def shape(self, t):
+        """Unit shapes of :attr:`inputs` at times ``t``: numpy ``(len(t), len(inputs))`` for an
+        array, a CasADi column ``(len(inputs), 1)`` for an expression (the magnitudes multiply
+        them)."""
+        return _columns(t, [])
+
+    def force_breakpoints(self) -> tuple[float, ...]:
+        """Times where a force shape or its slope jumps, s (none for the road manoeuvres)."""
+        return ()
+
+    def breakpoints(self, signals: InputSignals | None = None) -> tuple[float, ...]:
+        """Breakpoints inside the grid (0, duration), s: of the prepared ``signals`` when given
+        (road manoeuvres take them from there), else of the force shapes."""
+        duration = self.duration
+        bps = signals.breakpoints if signals is not None else self.force_breakpoints()
+        if duration is None:
+            return tuple(sorted({float(b) for b in bps}))
+        tol = 1e-12 * duration
+        return tuple(sorted({float(b) for b in bps if tol < b < duration - tol}))
+
+    def magnitudes(self, base: Mapping[str, float]) -> dict[str, float]:
+        """Base values of the input magnitudes: the parameter set's, or the setting that fixes one."""
+        out = {n: base[n] for n in self.inputs if n in base}
+        for name in self.fixed_magnitudes():
+            out[name] = float(getattr(self, self.magnitude_setting[0]))
+        return out
+
+    def fixed_magnitudes(self) -> tuple[str, ...]:
+        """Magnitudes a setting fixes (they cannot be varied as parameters too)."""
+        if self.magnitude_setting is None:
+            return ()
+        setting, name = self.magnitude_setting
+        return (name,) if getattr(self, setting) is not None else ()
+
+    # -- the time grid -------------------------------------------------------------------------
+    @property
+    def grid(self) -> Grid | None:
+        """The time grid of the batch routes (:meth:`on_grid`), or None."""
+        return self.__dict__.get("_grid")
+
+    @property
+    def duration(self) -> float | None:
+        """Simulated time of the grid, s (None without a grid)."""
+        return None if self.grid is None else self.grid.duration
+
+    @property
+    def n_samples(self) -> int | None:
+        """Samples of the grid (None without a grid)."""
+        return None if self.grid is None else self.grid.n_samples
+
+    @property
+    def discard_s(self) -> float | None:
+        """Start of the record left out of ``rms_wk_accel``, s (None without a grid)."""
+        return None if self.grid is None else self.grid.discard_s
+
+    def _need_grid(self) -> Grid:
+        if self.grid is None:
+            raise ManeuverError(f"manoeuvre {self.name!r} has no time grid; give its duration")
+        return self.grid
+
+    @property
+    def dt(self) -> float:
+        """Grid spacing, s."""
+        g = self._need_grid()
+        return g.duration / (g.n_samples - 1)
+
+    def time(self) -> np.ndarray:
+        """The time grid, s."""
+        g = self._need_grid()
+        return np.linspace(0.0, g.duration, g.n_samples)
+
+    def discard_index(self) -> int:
+        """First grid sample inside the ``rms_wk_accel`` window (``ceil(discard_s / dt)``)."""
+        from .metrics import discard_index  # noqa: PLC0415 - the one window rule
+
+        return discard_index(self._need_grid().discard_s, self.dt)
+
+    def on_grid(
+        self,
+        duration: float | None = None,
+        n_samples: int | None = None,
+        discard_s: float | None = None,
+    ) -> Maneuver:
+        """This manoeuvre on a time grid, checked for the batch routes (a copy).
+
+        Parameters
+        ----------
+        duration : float, optional
+            Simulated time, s (> 0); default the grid it has, else :data:`DEFAULT_DURATION`.
+        n_samples : int, optional
+            Samples of the grid (>= 2); default the grid's when the duration is kept, else
+            :data:`DEFAULT_SAMPLES` for the force manoeuvres and one per :data:`ROAD_DT` (1 ms)
+            for the road manoeuvres.
+        discard_s : float, optional
+            Road manoeuvres only: start of the record left out of ``rms_wk_accel``, s, rounded
+            up to the grid. Default :func:`icsus.metrics.default_discard` (for ``road`` 1 s when
+            the run is longer than 4 s, else 0; for ``bump`` 0), as :func:`icsus.simulate.simulate`.
+
+        Raises
+        ------
+        ManeuverError
+            A manoeuvre or setting the batch routes cannot honour (a force switched on after
+            t = 0, a brake release or rear share), a bad grid, ``discard_s`` for a force
+            manoeuvre, or a ``discard_s`` that leaves no record.
+        """
+        old = self.grid
+        if old is not None and duration is None:
+            duration = old.duration
+            n_samples = old.n_samples if n_samples is None else n_samples
+            discard_s = old.discard_s if discard_s is None else discard_s
+        self._check_batch()
+        grid = _checked_grid(self, duration, n_samples, discard_s)
+        out = dataclasses.replace(self)
+        object.__setattr__(out, "_grid", grid)
+        return out
+
+    def _check_batch(self) -> None:
+        name = self.name
+        if name not in BATCH_MANEUVERS:
+            raise ManeuverError(
+                f"manoeuvre {name!r} is not available to the batch routes (sweep, sensitivity, "
+                f"gsa, optimize); choose one of: {', '.join(BATCH_MANEUVERS)}, or run it with "
+                "icsus simulate"
+            )
+        for key, need in self.batch_fixed.items():
+            have = getattr(self, key)
+            if have != need:
+                raise ManeuverError(
+                    f"{name}: setting {key}={have:g} cannot be honoured by the batch routes "
+                    f"(sweep, sensitivity, gsa, optimize: they need {key}={need:g}); run it "
+                    "with icsus simulate"
+                )
+
+    def describe(self) -> dict[str, Any]:
+        """Everything that defines the manoeuvre on its grid, as JSON-able data
+        (:func:`from_description`)."""
+        g = self._need_grid()
+        return {
+            "name": self.name,
+            "settings": {k: _jsonable(v) for k, v in self.settings().items()},
+            "duration": float(g.duration),
+            "n_samples": int(g.n_samples),
+            "discard_s": float(g.discard_s),
+        }
+
     @staticmethod
     def _build(
         names: tuple[str, ...],
@@ -154,7 +406,65 @@ class Maneuver:
         )
 
 
-@dataclass(frozen=True)
+def _hashable(v: Any) -> Any:
+    if isinstance(v, np.generic):
+        return v.item()
+    if isinstance(v, list):
+        return tuple(v)
+    return v
+
+
+def _jsonable(v: Any) -> Any:
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def _checked_grid(man: Maneuver, duration: Any, n_samples: Any, discard_s: Any) -> Grid:
+    """The :class:`Grid` of :meth:`Maneuver.on_grid`, every value checked (one-line errors)."""
+    from .limits import MIN_DURATION  # noqa: PLC0415
+    from .metrics import default_discard, discard_index  # noqa: PLC0415
+
+    name = man.name
+    if duration is None:
+        duration = DEFAULT_DURATION
+    if not (isinstance(duration, int | float) and math.isfinite(duration) and duration > 0):
+        raise ManeuverError(
+            f"manoeuvre duration must be a positive number of seconds, not {duration!r}"
+        )
+    if duration < MIN_DURATION:
+        raise ManeuverError(
+            f"manoeuvre duration {duration:g} s is below the solver's resolution "
+            f"(at least {MIN_DURATION:g} s)"
+        )
+    if n_samples is None:
+        n_samples = int(round(duration / ROAD_DT)) + 1 if man.is_road else DEFAULT_SAMPLES
+    if isinstance(n_samples, bool) or not (isinstance(n_samples, int) and n_samples >= 2):
+        raise ManeuverError(f"manoeuvre n_samples must be an integer >= 2, not {n_samples!r}")
+    if man.is_road:
+        if discard_s is None:
+            discard_s = default_discard(name, duration)
+        if not (isinstance(discard_s, int | float) and math.isfinite(discard_s) and discard_s >= 0):
+            raise ManeuverError(
+                f"manoeuvre {name!r}: discard_s must be a number of seconds >= 0, not {discard_s!r}"
+            )
+        dt = duration / (n_samples - 1)
+        if discard_index(discard_s, dt) >= n_samples - 1:
+            raise ManeuverError(
+                f"manoeuvre {name!r}: discard_s = {discard_s:g} s leaves no record of the "
+                f"{duration:g} s run"
+            )
+    elif discard_s not in (None, 0, 0.0):
+        raise ManeuverError(
+            f"discard_s applies to the road manoeuvres ({', '.join(ROAD_MANEUVERS)}), "
+            f"not to {name!r}"
+        )
+    else:
+        discard_s = 0.0
+    return Grid(float(duration), n_samples, float(discard_s))
+
+
+@dataclass(frozen=True, eq=False, repr=False)
 class TractionStep(Maneuver):
     """A constant traction force ``Ft2`` applied suddenly at ``t_on`` (thesis §5).
 
@@ -169,6 +479,9 @@ class TractionStep(Maneuver):
 
     name: ClassVar[str] = "traction-step"
     summary: ClassVar[str] = "constant traction force Ft2 switched on at t_on (thesis §5)"
+    inputs: ClassVar[tuple[str, ...]] = ("Ft2",)
+    magnitude_setting: ClassVar[tuple[str, str] | None] = ("Ft2", "Ft2")
+    batch_fixed: ClassVar[dict[str, Any]] = {"t_on": 0.0}
     Ft2: float | None = None
     t_on: float = 0.0
 
@@ -185,17 +498,24 @@ class TractionStep(Maneuver):
             return _param(params, "Ft2", self.name)
         return DEFAULT_FT2
 
+    def shape(self, t):
+        """The unit step at ``t_on`` (numpy or CasADi, :meth:`Maneuver.shape`)."""
+        return _columns(t, [ramp(t, float(self.t_on), 0.0)])
+
+    def force_breakpoints(self) -> tuple[float, ...]:
+        return (float(self.t_on),)
+
     def prepare(self, params: Mapping[str, float], duration: float) -> InputSignals:
         F, t_on = self.force(params), float(self.t_on)
         return self._build(
             ("Ft2",),
-            lambda t: [F * _ramp(t, t_on, 0.0)],
-            [t_on],
+            lambda t: [F * self.shape(t)[0]],
+            list(self.force_breakpoints()),
             f"traction step Ft2 = {F:g} N at t = {t_on:g} s",
         )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class Braking(Maneuver):
     """Hard braking: brake force ramps to a plateau and is held (Corno et al., thesis §2.2).
 
@@ -222,6 +542,9 @@ class Braking(Maneuver):
 
     name: ClassVar[str] = "braking"
     summary: ClassVar[str] = "brake force ramps over ~250 ms to a plateau, then held (Corno et al.)"
+    inputs: ClassVar[tuple[str, ...]] = ("Fb1",)
+    magnitude_setting: ClassVar[tuple[str, str] | None] = ("force", "Fb1")
+    batch_fixed: ClassVar[dict[str, Any]] = {"t_on": 0.0, "release": 0.0, "rear_fraction": 0.0}
     force: float | None = None
     ramp: float = 0.25
     t_on: float = 0.0
@@ -252,6 +575,29 @@ class Braking(Maneuver):
             DEFAULT_BRAKE_DECEL_G * _param(params, "m", self.name) * _param(params, "g", self.name)
         )
 
+    @property
+    def ramp_s(self) -> float:
+        """The setting ``ramp``, s."""
+        return float(self.ramp)
+
+    def shape(self, t):
+        """The ramp from ``t_on`` over ``ramp``, less ``release`` over ``release_time`` after it
+        (numpy or CasADi, :meth:`Maneuver.shape`); the share of each wheel is not in it."""
+        t0, tr, rel = float(self.t_on), float(self.ramp), float(self.release)
+        s = ramp(t, t0, tr)
+        if rel > 0:
+            s = s - rel * ramp(t, t0 + tr, float(self.release_time))
+        return _columns(t, [s])
+
+    def force_breakpoints(self) -> tuple[float, ...]:
+        t0, tr = float(self.t_on), float(self.ramp)
+        return (t0, t0 + tr) + ((t0 + tr + float(self.release_time),) if self.release > 0 else ())
+
+    def _check_batch(self) -> None:
+        super()._check_batch()
+        if not self.ramp > 0:
+            raise ManeuverError("braking: setting ramp must be positive for the batch routes")
+
     def prepare(self, params: Mapping[str, float], duration: float) -> InputSignals:
         F = self.total_force(params)
         t0, tr, rel, trel = (
@@ -261,19 +607,11 @@ class Braking(Maneuver):
             float(self.release_time),
         )
         q = float(self.rear_fraction)
-
-        def shape(t):
-            s = _ramp(t, t0, tr)
-            if rel > 0:
-                s = s - rel * _ramp(t, t0 + tr, trel)
-            return s
-
         names = ("Fb1", "Fb2") if q > 0 else ("Fb1",)
-        bps = [t0, t0 + tr] + ([t0 + tr + trel] if rel > 0 else [])
         return self._build(
             names,
-            lambda t: [(1 - q) * F * shape(t), q * F * shape(t)][: len(names)],
-            bps,
+            lambda t: [(1 - q) * F * self.shape(t)[0], q * F * self.shape(t)[0]][: len(names)],
+            list(self.force_breakpoints()),
             f"braking to {F:g} N over {tr:g} s from t = {t0:g} s"
             + (f", release {rel:g} over {trel:g} s" if rel > 0 else "")
             + (f", rear share {q:g}" if q > 0 else ""),
@@ -289,7 +627,7 @@ def _half_sine(x: ca.SX, height: float, length: float) -> tuple[ca.SX, ca.SX]:
     return z, dz
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class Bump(Maneuver):
     """A half-sine bump crossed at speed ``v``; the rear wheel meets it wheelbase/v later.
 
@@ -366,7 +704,7 @@ def profile_spline(x: np.ndarray, z: np.ndarray) -> ca.Function:
     return ca.Function.bspline("road", [spline.t.tolist()], spline.c.tolist(), [3], 1, {})
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class Road(Maneuver):
     """An ISO 8608 random road of class A-H at speed ``v``; the rear follows wheelbase/v later.
 
@@ -464,7 +802,7 @@ class Road(Maneuver):
 _HARMONIC_TARGETS = ("Ft2", "Fb1", "Fb2", "zr1", "zr2", "road")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class Harmonic(Maneuver):
     """A sinusoid ``amplitude*sin(2*pi*frequency*t)`` on one force or the road.
 
@@ -583,41 +921,110 @@ def _coerce(cls: type[Maneuver], key: str, value: Any) -> Any:
         raise ManeuverError(f"{cls.name}: setting {key}={value!r} is not a number") from None
 
 
-def maneuver(name: str | Maneuver, /, **settings: Any) -> Maneuver:
-    """The manoeuvre ``name`` with ``settings`` (strings from a command line are converted).
+def maneuver(
+    name: str | Maneuver,
+    /,
+    *,
+    settings: Mapping[str, Any] | None = None,
+    duration: float | None = None,
+    n_samples: int | None = None,
+    discard_s: float | None = None,
+    ramp_s: float | None = None,
+    **kw_settings: Any,
+) -> Maneuver:
+    """The manoeuvre ``name`` with its settings, optionally on the batch routes' time grid.
+
+    The one factory of the one manoeuvre type (``icsus.maneuver``, ``icsus.sweep.maneuver``).
 
     Parameters
     ----------
-    name : str
+    name : str or Maneuver
         One of :func:`maneuver_names` (``traction-step``, ``braking``, ``bump``, ``road``,
-        ``harmonic``); a :class:`Maneuver` instance is returned as is when no settings are given.
-    **settings
-        The manoeuvre's settings (see its class); an unknown one is an error.
+        ``harmonic``), or a :class:`Maneuver` (its settings and grid are kept; it is returned
+        as is when nothing else is given).
+    settings : mapping, optional
+        Settings of the manoeuvre's class (``--setting KEY=VALUE``; strings from a command line
+        are converted, ``v=72 km/h`` included); an unknown one is an error.
+    duration, n_samples, discard_s : optional
+        The time grid of the batch routes (:meth:`Maneuver.on_grid`: duration, s; samples;
+        the start of the ``rms_wk_accel`` window, s). Given any of them, the manoeuvre is put
+        on the grid and checked for the batch routes.
+    ramp_s : float, optional
+        Braking only: the setting ``ramp`` (rise time, s, > 0; ``--ramp``).
+    **kw_settings
+        Settings as keywords (with ``settings``, each given once).
 
     Raises
     ------
     ManeuverError
-        Unknown name (the message lists the names), unknown setting (named) or bad value.
+        Unknown name (the message lists the names), unknown setting (named), a bad value, and
+        on a grid a setting the batch routes cannot honour or a bad grid.
     """
+    given = {**(settings or {})}
+    for key, value in kw_settings.items():
+        if key in given:
+            raise ManeuverError(f"setting {key!r} given twice; give it once")
+        given[key] = value
+    if ramp_s is not None:
+        _ramp_setting(name, ramp_s, given)
+    out = _with_settings(name, given)
+    if duration is None and n_samples is None and discard_s is None:
+        return out
+    return out.on_grid(duration, n_samples, discard_s)
+
+
+def _ramp_setting(name: Any, ramp_s: Any, given: dict[str, Any]) -> None:
+    """Put ``ramp_s`` (``--ramp``) into the settings as braking's ``ramp``, checked."""
+    who = getattr(name, "name", name)
+    if who != "braking":
+        raise ManeuverError(f"ramp_s (--ramp) applies to braking only, not to {who!r}")
+    if isinstance(ramp_s, bool) or not (
+        isinstance(ramp_s, int | float) and math.isfinite(ramp_s) and ramp_s > 0
+    ):
+        raise ManeuverError(
+            f"manoeuvre ramp_s must be a positive number of seconds, not {ramp_s!r}"
+        )
+    if "ramp" in given and float(given["ramp"]) != float(ramp_s):
+        raise ManeuverError(
+            f"braking: ramp given twice (ramp_s/--ramp {ramp_s:g}, setting ramp="
+            f"{given['ramp']}); give one"
+        )
+    given["ramp"] = ramp_s
+
+
+def _with_settings(name: str | Maneuver, settings: Mapping[str, Any]) -> Maneuver:
+    """The manoeuvre of ``name`` (a name or an instance, whose settings and grid are kept)
+    with ``settings`` applied."""
     if isinstance(name, Maneuver):
-        if settings:
-            cls = type(name)
-            for key in settings:
-                if key not in cls.setting_names():
-                    raise ManeuverError(
-                        f"{name.name}: unknown setting {key!r}; its settings are "
-                        f"{', '.join(cls.setting_names())}"
-                    )
-            given = {k: _coerce(cls, k, v) for k, v in settings.items()}
-            return cls(**{**name.settings(), **given})
-        return name
-    if not isinstance(name, str) or name not in MANEUVERS:
-        raise ManeuverError(f"unknown manoeuvre {name!r}; available: {', '.join(maneuver_names())}")
-    cls = MANEUVERS[name]
+        if not settings:
+            return name
+        cls = type(name)
+        base = name.settings()
+    else:
+        if not isinstance(name, str) or name not in MANEUVERS:
+            raise ManeuverError(
+                f"unknown manoeuvre {name!r}; available: {', '.join(maneuver_names())}"
+            )
+        cls, base = MANEUVERS[name], {}
     allowed = cls.setting_names()
     for key in settings:
         if key not in allowed:
             raise ManeuverError(
-                f"{name}: unknown setting {key!r}; its settings are {', '.join(allowed)}"
+                f"{cls.name}: unknown setting {key!r}; its settings are {', '.join(allowed)}"
             )
-    return cls(**{k: _coerce(cls, k, v) for k, v in settings.items()})
+    out = cls(**{**base, **{k: _coerce(cls, k, v) for k, v in settings.items()}})
+    if isinstance(name, Maneuver) and name.grid is not None:
+        g = name.grid
+        out = out.on_grid(g.duration, g.n_samples, g.discard_s)
+    return out
+
+
+def from_description(d: Mapping[str, Any]) -> Maneuver:
+    """The manoeuvre of :meth:`Maneuver.describe` (on a Dask worker, from a store)."""
+    return maneuver(
+        d["name"],
+        duration=d["duration"],
+        n_samples=d["n_samples"],
+        settings=d["settings"],
+        discard_s=d["discard_s"],
+    )

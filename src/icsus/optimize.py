@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from collections.abc import Mapping
@@ -10,12 +11,13 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ._engine import Maneuver, check_names, maneuver, split_values, start_inputs
-from ._engine import trajectory_function as _trajectory_function
 from .errors import ManeuverError, ParameterError, SimulationError
+from .maneuvers import Maneuver, maneuver
 from .metrics import METRICS, SIGNALS
 from .model import Model
 from .params import check_values, derived_names, rederive, variants
+from .trajectory import batch, check_names, split_values, start_inputs
+from .trajectory import trajectory_function as _trajectory_function
 
 __all__ = [
     "DesignVariable",
@@ -292,6 +294,7 @@ def _validated(pb: Problem) -> Problem:
         raise ParameterError("give at least one design variable")
     if not pb.maneuvers:
         raise ParameterError("give at least one manoeuvre")
+    pb = dataclasses.replace(pb, maneuvers=[batch(man) for man in pb.maneuvers])
     for man in pb.maneuvers:
         check_names(pb.model, man, [d.name for d in pb.design], pb.params)
     for d in pb.design:

@@ -8,8 +8,14 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ._engine import (
-    Maneuver,
+from .errors import ParameterError, SimulationError
+from .maneuvers import Maneuver
+from .metrics import METRICS, check_metrics, metric_sample, wk_rms_value
+from .model import Model
+from .numeric import native_stderr_silenced
+from .params import derived_names, rederive
+from .trajectory import (
+    batch,
     check_model,
     check_names,
     default_names,
@@ -17,12 +23,6 @@ from ._engine import (
     split_values,
     trajectory_function,
 )
-from ._engine import maneuver as on_grid
-from .errors import ParameterError, SimulationError
-from .metrics import METRICS, check_metrics, metric_sample, wk_rms_value
-from .model import Model
-from .numeric import native_stderr_silenced
-from .params import derived_names, rederive
 
 __all__ = ["Sensitivity", "sensitivity", "ModeSensitivity", "mode_sensitivities", "MODES"]
 
@@ -132,7 +132,7 @@ def sensitivity(
     -------
     Sensitivity
     """
-    maneuver = on_grid(maneuver)
+    maneuver = batch(maneuver)
     check_metrics([metric], maneuver)
     check_model(model, maneuver)
     if mode not in MODES:

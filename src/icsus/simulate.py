@@ -46,11 +46,12 @@ from .io import atomic_write_text
 from .limits import MIN_DURATION
 from .maneuvers import Maneuver
 from .maneuvers import maneuver as make_maneuver
-from .metrics import ROAD_ONLY, SIGNALS, default_discard, series_metrics, wk_realization, wk_rms_of
+from .metrics import SIGNALS, default_discard, series_metrics, wk_rms_of
 from .model import Model
 from .model import model as load_model
 from .numeric import parameter_vector
 from .statics import start_state
+from .trajectory import Trajectory, segments
 
 __all__ = [
     "simulate",
@@ -74,7 +75,6 @@ MAX_SAMPLES = 5_000_000
 DEFAULT_DT = 1.0e-3
 #: A state beyond this magnitude (m, rad, m/s, rad/s) means the solution diverges.
 DIVERGENCE_LIMIT = 1.0e6
-_CLAMP = 1e-12
 _CHUNK = 2000
 
 
@@ -502,80 +502,20 @@ def _signals(run: _Run):
     return sig, u_grid
 
 
-def _segments(sig, t_out: np.ndarray) -> list[tuple[float, float, float, float, np.ndarray]]:
+def _chunks(traj: Trajectory, t_out: np.ndarray):
     """Step 2, segment planning: ``(a, b, c0, c1, idx)`` per integrator call.
 
-    ``[a, b]`` is a segment between breakpoints of the signals (a breakpoint within round-off of
-    a grid time is snapped onto it), ``[c0, c1]`` a chunk of it with the output samples ``idx``
-    (at most ``_CHUNK``, so a diverging solution is caught before it overflows).
+    ``[a, b]`` is a segment between breakpoints of the signals (:func:`icsus.trajectory.segments`),
+    ``[c0, c1]`` a chunk of it with the output samples ``idx`` (at most ``_CHUNK``, so a
+    diverging solution is caught before it overflows).
     """
-    duration = float(t_out[-1])
-    tol = 1e-12 * max(1.0, duration)
-    bps = []
-    for b in sig.breakpoints:
-        if tol < b < duration - tol:
-            j = int(np.argmin(np.abs(t_out - b)))
-            bps.append(float(t_out[j]) if abs(t_out[j] - b) <= tol else float(b))
-    edges = [0.0] + sorted(set(bps)) + [duration]
     chunks: list[tuple[float, float, float, float, np.ndarray]] = []
-    for a, b in zip(edges[:-1], edges[1:], strict=True):
-        if b - a <= tol:
-            continue
-        idx = np.flatnonzero((t_out > a + tol) & (t_out <= b + tol))
+    for a, b, idx in segments(traj.breakpoints(), t_out):
         for lo in range(0, max(len(idx), 1), _CHUNK):
             part = idx[lo : lo + _CHUNK]
             end = b if lo + _CHUNK >= len(idx) else float(t_out[part[-1]])
             chunks.append((a, b, chunks[-1][3] if chunks and chunks[-1][0] == a else a, end, part))
     return chunks
-
-
-@dataclass(frozen=True)
-class _Ode:
-    """Step 3: the right-hand side with time clamped into the segment ``[a, b]``.
-
-    ``x`` is the model state, followed on road runs by the Wk weighting filter and the running
-    integral of the squared weighted heave acceleration (:func:`icsus.metrics.wk_realization`,
-    the same augmentation as the batch routes), so ``rms_wk_accel`` has one definition.
-    """
-
-    x: Any
-    t: Any
-    ab: Any
-    rhs: Any
-    n_extra: int
-
-
-def _ode(run: _Run, sig) -> _Ode:
-    m = run.model
-    sym = ca.SX
-    try:
-        sig.function(ca.SX.sym("t"))
-    except Exception:  # an MX-only signal (e.g. a road spline): build the ODE in MX
-        sym = ca.MX
-    t = sym.sym("t")
-    a_sym, b_sym = sym.sym("a"), sym.sym("b")
-    eps = _CLAMP * (b_sym - a_sym)
-    tc = ca.fmin(ca.fmax(t, a_sym + eps), b_sym - eps)
-    u_sig = sig.function(tc)
-    rows = [u_sig[sig.names.index(n)] if n in sig.names else sym(0) for n in m.input_names]
-    u = ca.vertcat(*rows)
-    x = sym.sym("x", m.nx)
-    rhs = m.ode(x, u, run.p)
-    n_extra = 0
-    if _weighted(run):
-        Af, Bf, Cf = wk_realization()
-        n_extra = Af.shape[0] + 1
-        z = sym.sym("z", Af.shape[0])
-        q = sym.sym("q")
-        acc = m.outputs(x, u, run.p)[m.output_names.index("yddot")]
-        rhs = ca.vertcat(rhs, ca.mtimes(ca.DM(Af), z) + ca.DM(Bf) * acc, ca.dot(ca.DM(Cf), z) ** 2)
-        x = ca.vertcat(x, z, q)
-    return _Ode(x=x, t=t, ab=ca.vertcat(a_sym, b_sym), rhs=rhs, n_extra=n_extra)
-
-
-def _weighted(run: _Run) -> bool:
-    """Whether the run carries the Wk filter: road manoeuvres on a model with ``yddot``."""
-    return run.man.name in ROAD_ONLY and "yddot" in run.model.output_names
 
 
 def _integrator_options(
@@ -604,7 +544,7 @@ def _integrator_options(
     return opts
 
 
-def _integrate(run: _Run, ode: _Ode, chunks, x_init: np.ndarray):
+def _integrate(run: _Run, traj: Trajectory, chunks, x_init: np.ndarray):
     """Step 4: integrate chunk by chunk; returns ``(X, n_kept, diverged_at, note)``.
 
     ``X`` has the model states then the extra states; rows past ``n_kept`` are unset when the
@@ -612,13 +552,15 @@ def _integrate(run: _Run, ode: _Ode, chunks, x_init: np.ndarray):
     """
     m, man, t_out = run.model, run.man, run.t_out
     nx = m.nx
-    X = np.empty((len(t_out), nx + ode.n_extra))
-    X[0] = np.concatenate([x_init, np.zeros(ode.n_extra)])
+    X = np.empty((len(t_out), nx + traj.n_extra))
+    X[0] = np.concatenate([x_init, np.zeros(traj.n_extra)])
     xk = X[0].copy()
     tol = 1e-12 * max(1.0, float(t_out[-1]))
     grid_dt = float(t_out[-1]) / (len(t_out) - 1)
-    dae = {"x": ode.x, "t": ode.t, "p": ode.ab, "ode": ode.rhs}
+    daes: dict[tuple[float, float], dict] = {}
     for a, b, c0, c1, idx in chunks:
+        if (a, b) not in daes:
+            daes[(a, b)] = traj.dae(a, b)
         tout = [float(t_out[i]) for i in idx]
         if not tout or abs(tout[-1] - c1) > tol:
             tout.append(c1)
@@ -626,8 +568,8 @@ def _integrate(run: _Run, ode: _Ode, chunks, x_init: np.ndarray):
             run.method, run.rtol, run.atol, run.max_step, c1 - c0, len(tout), grid_dt
         )
         try:
-            F = ca.integrator("simulate", run.method, dae, c0, tout, opts)
-            res = np.array(F(x0=xk, p=[a, b])["xf"], dtype=float)
+            F = ca.integrator("simulate", run.method, daes[(a, b)], c0, tout, opts)
+            res = np.array(F(x0=xk, p=run.p)["xf"], dtype=float)
         except RuntimeError as exc:
             msg = str(exc).strip().splitlines()
             raise SimulationError(
@@ -657,7 +599,7 @@ def _integrate(run: _Run, ode: _Ode, chunks, x_init: np.ndarray):
     return X, len(t_out), None, None
 
 
-def _result(run: _Run, sig, u_grid, X, n, x_init, diverged_at, notes) -> SimResult:
+def _result(run: _Run, traj: Trajectory, u_grid, X, n, x_init, diverged_at, notes) -> SimResult:
     """Step 5: outputs on the grid, units, the Wk-weighted RMS; the SimResult."""
     m, man = run.model, run.man
     t_out = run.t_out[:n]
@@ -671,7 +613,7 @@ def _result(run: _Run, sig, u_grid, X, n, x_init, diverged_at, notes) -> SimResu
     units = {k: m.unit(k) for k in m.state_names + m.input_names}
     units.update(m.output_units)
     wk = None
-    if _weighted(run) and diverged_at is None:
+    if traj.weighted and diverged_at is None:
         wk = wk_rms_of(X[:n, -1], float(t_out[-1]), default_discard(man.name, float(t_out[-1])))
     return SimResult(
         t=t_out,
@@ -687,7 +629,7 @@ def _result(run: _Run, sig, u_grid, X, n, x_init, diverged_at, notes) -> SimResu
         wheels=m.wheels,
         maneuver=man.name,
         settings=man.settings(),
-        description=sig.description,
+        description=traj.signals.description,
         x0=x_init,
         method=run.method,
         rtol=run.rtol,
@@ -772,9 +714,8 @@ def simulate(
         x_init, note = start_state(run.model, run.params, start)
         if note:
             notes.append(note)
-    chunks = _segments(sig, run.t_out)
-    ode = _ode(run, sig)
-    X, n, diverged_at, note = _integrate(run, ode, chunks, x_init)
+    traj = Trajectory.of(run.model, run.man, sig)
+    X, n, diverged_at, note = _integrate(run, traj, _chunks(traj, run.t_out), x_init)
     if note:
         notes.append(note)
-    return _result(run, sig, u_grid, X, n, x_init, diverged_at, notes)
+    return _result(run, traj, u_grid, X, n, x_init, diverged_at, notes)

@@ -15,28 +15,26 @@ import casadi as ca
 import numpy as np
 
 from . import compiled_sweep
-from ._engine import (
-    MANEUVERS,
-    ROAD_INPUTS,
-    Maneuver,
+from .errors import ModelError, ParameterError
+from .maneuvers import ROAD_INPUTS, Maneuver, maneuver
+from .metrics import METRICS, SIGNALS, check_metrics, metric_values, wk_realization
+from .model import Model
+from .params import PARAMETER_SPECS, check_values
+from .statics import no_equilibrium_mask, start_states
+from .trajectory import (
+    batch,
     check_model,
     check_names,
-    maneuver,
     road_signals,
     road_start,
     split_values,
     trajectory_function,
     variant_vectors,
+    wk_rates,
 )
-from .errors import ModelError, ParameterError
-from .metrics import METRICS, SIGNALS, check_metrics, metric_values, wk_realization
-from .model import Model
-from .params import PARAMETER_SPECS, check_values
-from .statics import no_equilibrium_mask, start_states
 
 __all__ = [
     "Maneuver",
-    "MANEUVERS",
     "METRICS",
     "maneuver",
     "evaluate",
@@ -101,6 +99,7 @@ def route(
 
     if method not in METHODS:
         raise ParameterError(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
+    maneuver = batch(maneuver)
     name = method
     if method == "auto":
         name = "discrete" if is_affine(model) else "compiled"
@@ -158,6 +157,32 @@ def _affine_matrices(model: Model, P: np.ndarray) -> tuple[np.ndarray, ...]:
     parts = _affine_parts(model).map(n)(P)
     shapes = ((nx, nx), (nx, model.nu), (nx, 1), (no, nx), (no, model.nu), (no, 1))
     return tuple(_unstack(part, r, c, n) for part, (r, c) in zip(parts, shapes, strict=True))
+
+
+@lru_cache(maxsize=32)
+def _affine_wk_parts(model: Model) -> ca.Function:
+    """Affine parts of :func:`icsus.trajectory.wk_rates` (the model and the Wk filter) over
+    ``xi = [x; z]``: ``xi' = Aa xi + Bu u + fa`` and ``a_w = cw xi``."""
+    nf = wk_realization()[0].shape[0]
+    xi, u = ca.SX.sym("xi", model.nx + nf), ca.SX.sym("u", model.nu)
+    p = ca.SX.sym("p", model.np)
+    xdot, zdot, aw = wk_rates(model)(xi[: model.nx], xi[model.nx :], u, p)
+    f = ca.vertcat(xdot, zdot)
+    sub, val = [xi, u], [ca.DM.zeros(xi.numel()), ca.DM.zeros(model.nu)]
+    parts = ca.substitute([ca.jacobian(f, xi), ca.jacobian(f, u), f], sub, val)
+    cw = ca.substitute(ca.jacobian(aw, xi), xi, ca.DM.zeros(xi.numel()))
+    return ca.Function("affine_wk", [p], [*parts, cw])
+
+
+def _affine_weighted(model: Model, P: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Per variant (columns of ``P``): ``Aa, Bu, fa`` stacked along a leading axis, and ``cw``."""
+    if _affine_parts(model) is None:
+        raise ModelError(f"model {model.name!r} is not affine in state and input")
+    n, nxi = P.shape[1], model.nx + wk_realization()[0].shape[0]
+    Aa, Bu, fa, cw = _affine_wk_parts(model).map(n)(P)
+    shapes = ((nxi, nxi), (nxi, model.nu), (nxi, 1))
+    out = [_unstack(M, r, c, n) for M, (r, c) in zip((Aa, Bu, fa), shapes, strict=True)]
+    return (*out, np.array(cw)[0, :nxi])
 
 
 def _unstack(M: ca.DM, rows: int, cols: int, n: int) -> np.ndarray:
@@ -223,11 +248,11 @@ def _discrete_chunk(
     E = batched_expm(M)
     Phi, G1, G2 = E[:, :nx, :nx], E[:, :nx, nx : nx + nw], E[:, :nx, nx + nw :] / dt
     t = man.time()
-    shp = np.concatenate([man.shape_values(t), np.ones((t.size, 1))], axis=1)  # (nt, nw)
+    shp = np.concatenate([man.shape(t), np.ones((t.size, 1))], axis=1)  # (nt, nw)
     nsteps = t.size - 1
-    n_ramp = 0
-    if "ramp" in man.shapes.values():
-        n_ramp = min(nsteps, int(math.ceil(man.ramp_s / dt - 1e-9)))
+    # the shapes are constant after the last breakpoint (the ramp's end): exact stepping there
+    settle = max(man.force_breakpoints(), default=0.0)
+    n_ramp = min(nsteps, int(math.ceil(settle / dt - 1e-9)))
     Cx, Cw = Cs[:, :, :nx], Cs[:, :, nx:]
     s = np.einsum("vrj,vj->vr", Cx, x0) + Cw @ shp[0]
     peak, low = np.abs(s), s.copy()
@@ -326,17 +351,7 @@ _TRAJ: dict[tuple, ca.Function] = {}
 
 def _trajectory(model: Model, man: Maneuver, tol: float, base: Mapping[str, float]) -> ca.Function:
     wheelbase = (float(base["L1"]), float(base["L2"])) if man.is_road else ()
-    key = (
-        model,
-        man.name,
-        man.duration,
-        man.n_samples,
-        man.ramp_s,
-        tuple(man.shapes.items()),
-        man.source,
-        wheelbase,
-        tol,
-    )
+    key = (model, man.key(), wheelbase, tol)
     if key not in _TRAJ:
         if len(_TRAJ) > 8:
             _TRAJ.clear()
@@ -361,19 +376,9 @@ def _discrete_road_chunk(
     nx = model.nx
     A, B, f0, C, D, e0 = _affine_matrices(model, P)
     iu = [model.input_names.index(s) for s in ROAD_INPUTS]
-    iy = model.output_names.index("yddot")
-    Af, Bf, Cf = wk_realization()
-    nf = Af.shape[0]
-    nxi, nw = nx + nf, len(iu) + 1
-    Aa = np.zeros((n, nxi, nxi))
-    Aa[:, :nx, :nx] = A
-    Aa[:, nx:, :nx] = Bf[None, :, None] * C[:, iy, None, :]
-    Aa[:, nx:, nx:] = Af
-    Ba = np.zeros((n, nxi, nw))
-    Ba[:, :nx, :-1] = B[:, :, iu]
-    Ba[:, :nx, -1] = f0[:, :, 0]
-    Ba[:, nx:, :-1] = Bf[None, :, None] * D[:, iy][:, iu][:, None, :]
-    Ba[:, nx:, -1] = Bf[None, :] * e0[:, iy, 0][:, None]
+    Aa, Bu, fa, cw = _affine_weighted(model, P)  # the model with the one Wk augmentation
+    nxi, nw = Aa.shape[1], len(iu) + 1
+    Ba = np.concatenate([Bu[:, :, iu], fa], axis=2)
     # signal rows over [xi; w]
     rows = sorted({SIGNALS.index(METRICS[m][0]) for m in metrics if METRICS[m][1] != "wk_rms"})
     Cs = np.zeros((n, len(rows), nxi + nw))
@@ -391,7 +396,7 @@ def _discrete_road_chunk(
     w0 = W[0].copy()
     w0[2:4] = 0.0
     x0 = -np.einsum("vij,vj->vi", np.linalg.pinv(A), np.einsum("vij,j->vi", Ba[:, :nx], w0))
-    xi = np.concatenate([x0, np.zeros((n, nf))], axis=1)
+    xi = np.concatenate([x0, np.zeros((n, nxi - nx))], axis=1)
     dt = man.dt
     na = nxi + 2 * nw
     M = np.zeros((n, na, na))
@@ -405,7 +410,7 @@ def _discrete_road_chunk(
         # eta = [xi; w_k; delta_k] with delta_k = (w_k+1 - w_k)/dt obeys eta' = (M/dt) eta, and
         # a_w = c' eta; Q = int_0^dt expm(M' s/dt) c c' expm(M s/dt) ds (Van Loan)
         c = np.zeros(na)
-        c[nx:nxi] = Cf
+        c[:nxi] = cw
         VL = np.zeros((n, 2 * na, 2 * na))
         VL[:, :na, :na] = -np.transpose(M, (0, 2, 1))
         VL[:, :na, na:] = np.outer(c, c) * dt
@@ -510,6 +515,7 @@ def evaluate(
     ndarray, shape (n_variants, len(metrics))
         Metric values (units of :data:`METRICS`); NaN for variants without a static equilibrium.
     """
+    maneuver = batch(maneuver)
     check_metrics(metrics, maneuver)
     check_model(model, maneuver)
     check_names(model, maneuver, param_names, base_params)
@@ -664,6 +670,7 @@ def sweep(
 
     if not varies:
         raise ParameterError("give at least one --vary")
+    maneuver = batch(maneuver)
     names, pts, values = grid(varies)
     res = evaluate(model, base_params, names, values, maneuver, metrics, **kwargs)
     return dataset(
@@ -721,6 +728,7 @@ def dataset(
     """
     import xarray as xr
 
+    maneuver = batch(maneuver)
     shape = tuple(len(p) for p in pts)
     data = {
         m: (names, res[:, j].reshape(shape), {"units": METRICS[m][2], "long_name": METRICS[m][3]})

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from .._engine import MANEUVERS, ROAD_MANEUVERS, Maneuver, maneuver
+from ..maneuvers import BATCH_MANEUVERS, ROAD_MANEUVERS, Maneuver, maneuver
 from ..metrics import METRICS
 from ..model import Model
 from ..params import ParameterSet
@@ -18,7 +18,7 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
     add_param_options(p)
     g = p.add_argument_group("manoeuvre")
     g.add_argument(
-        "--maneuver", required=True, help=f"one of {', '.join(MANEUVERS)}", metavar="NAME"
+        "--maneuver", required=True, help=f"one of {', '.join(BATCH_MANEUVERS)}", metavar="NAME"
     )
     g.add_argument(
         "--setting",

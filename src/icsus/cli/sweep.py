@@ -59,9 +59,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from .._engine import check_model, check_names
     from ..metrics import check_metrics
     from ..sweep import METRICS, parse_vary, save_dataset, sweep
+    from ..trajectory import check_model, check_names
 
     out = plan_out(args, "sweep.nc")
     varies = [parse_vary(v) for v in args.vary]
