@@ -422,7 +422,8 @@ def verification_markdown(records: list[verify.Record]) -> str:
             f"| ({r.equation}) | {r.status} | {dims} | {r.dimensions_thesis} | {step} "
             f"| {r.substitution or '-'} |"
         )
-    out += ["", *_figures_section(), "", "## Equation by equation", ""]
+    out += ["", *_figures_section(), "", *steering.verification_section()]
+    out += ["", "## Equation by equation", ""]
     for r in records:
         out += [
             f"### ({r.equation}) — {r.status}",
@@ -576,8 +577,13 @@ def steering_module(spec: steering.SteeringSpec, versions: dict[str, str]) -> st
         f"U_NAMES = {tuple(s.name for s in u)!r}",
         f"PARAMETER_NAMES = {tuple(s.name for s in p)!r}",
         f"RANGE_NAMES = {ranges!r}",
+        f"CARRIER = {spec.layout.carrier!r}",
         f"RODS = {spec.rods!r}",
         f"MIRRORED_RODS = {spec.mirrors!r}",
+        f"LINKS = {spec.links!r}",
+        f"CLOSED_RODS = {spec.closed!r}",
+        f"CONSTRAINT_RODS = {spec.every_rod!r}",
+        f"GRUEBLER = {spec.gruebler!r}",
         f"OUTPUT_NAMES = {tuple(spec.outputs)!r}",
         f"RATIO_NAMES = {tuple(spec.ratios)!r}",
         f"TAYLOR_NAMES = {tuple(spec.taylor)!r}",
@@ -594,6 +600,13 @@ def steering_module(spec: steering.SteeringSpec, versions: dict[str, str]) -> st
             "res",
             spec.closure,
             "Loop-closure residual per rod, m (zero when closed).",
+        ),
+        (
+            "constraints",
+            qup,
+            "res",
+            spec.constraints,
+            "Residual of every rigid rod in CONSTRAINT_RODS order, m (the mobility count's).",
         ),
         ("outputs", qup, "out", list(spec.outputs.values()), "Outputs in OUTPUT_NAMES order."),
         ("ratios", qup, "lin", list(spec.ratios.values()), "Derivatives in RATIO_NAMES order."),

@@ -1,9 +1,11 @@
-"""The thesis's hub-centre steering linkage (§6, Figs 5.1-5.3), derived in named stages.
+"""The thesis's hub-centre steering linkage (§6, Figs 5.1-5.3) and mobile variants, in named stages.
 
 Stages, one function each: :func:`geometry` (points and axes) -> :func:`loop_closure` (one
-constraint per tie rod) -> :func:`solution` (the wheel steer angle delta(phi_h, a1) and what
+constraint per closed rod) -> :func:`solution` (the wheel steer angle delta(phi_h, a1) and what
 follows from it: trail, caster, transmission angles) -> :func:`linearization` (the implicit-function
 derivatives, and their Taylor values about straight-ahead at static ride height).
+:func:`constraints` holds every rigid rod (a pair's second rod too) for the mobility count by
+Jacobian rank, :func:`gruebler` the Kutzbach-Gruebler count from :func:`bodies_and_joints`.
 
 Frame: the chassis, origin at the static front axle centre, x forward, y left, z up, chassis level
 (no pitch). Every point is given at its straight-ahead, static-ride-height position; bodies move
@@ -11,15 +13,21 @@ from there by rotations:
 
 * the handlebar turns by ``phi_h`` about the chassis-fixed head axis;
 * the front swingarm turns about its pivot (a transverse axis, ``l1`` behind and above the axle at
-  the static swingarm angle ``alpha1``) to the instantaneous angle ``a1``; the relay (bracket) and
-  the kingpin are fixed in the swingarm;
-* the relay turns by ``psi`` about its axis; the hub carrier turns by ``delta`` about the kingpin.
+  the static swingarm angle ``alpha1``) to the instantaneous angle ``a1``; the relay (bracket) is
+  fixed in the swingarm;
+* the hub carrier (which holds the kingpin) is joined to the swingarm's end at the static axle
+  centre: fixed in the swingarm (``arm``) or turning there by ``theta_c``, held by an upper link
+  (``parallelogram``);
+* the relay turns by ``psi`` about its axis; the hub turns by ``delta`` about the kingpin.
 
 Angles are positive counter-clockwise seen from above (a left turn). Rod lengths are those at the
 static position, so every geometry assembles there. A rod stage is a single rod or, as in the
 thesis's four-rod arrangement, a mirrored pair (the second rod is the first mirrored in the
 symmetry plane y = 0). A pair over-constrains its stage: the loop is closed on the first rod and the
-length mismatch of the second is an output (zero for a mirror-compatible geometry).
+length mismatch of the second is an output (zero only for a mirror-compatible geometry). With a
+ball-and-slider end (``slider-pair``) the second rod's ball at the relay slides by ``s1`` / ``s2``
+on a pin fixed in the relay along the rod's static direction; the closure solves the slides with
+the other unknowns, and virtual work on a slide says that the rod carries no force.
 
 No number lives here.
 """
@@ -43,7 +51,11 @@ __all__ = [
     "loop_closure",
     "solution",
     "linearization",
+    "constraints",
+    "bodies_and_joints",
+    "gruebler",
     "spec",
+    "verification_section",
 ]
 
 _m, _rad, _N = u.meter, u.radian, u.newton
@@ -230,6 +242,65 @@ _ENTRIES: list[tuple[str, str, sp.Expr, str, str, str]] = [
         "parameter",
     ),
     (
+        "theta_c",
+        "hub carrier (upright) pitch from its static attitude on a parallelogram carrier, "
+        "positive turning its top forward (the sense of an increasing swingarm angle a1)",
+        _rad,
+        "icsus",
+        r"\theta_c",
+        "state",
+    ),
+    (
+        "s1",
+        "slide of the mirrored handlebar-relay rod's ball at the relay along its pin (fixed in "
+        "the relay along the rod's static direction; ball-and-slider end), from static",
+        _m,
+        "icsus",
+        "s_1",
+        "state",
+    ),
+    (
+        "s2",
+        "slide of the mirrored relay-knuckle rod's ball at the relay along its pin (fixed in "
+        "the relay along the rod's static direction; ball-and-slider end), from static",
+        _m,
+        "icsus",
+        "s_2",
+        "state",
+    ),
+    (
+        "ua_x",
+        "parallelogram carrier: upper arm's chassis pivot, x from the lower arm's pivot",
+        _m,
+        "icsus",
+        "x_{ua}",
+        "parameter",
+    ),
+    (
+        "ua_z",
+        "parallelogram carrier: upper arm's chassis pivot, z from the lower arm's pivot",
+        _m,
+        "icsus",
+        "z_{ua}",
+        "parameter",
+    ),
+    (
+        "uj_x",
+        "parallelogram carrier: upper arm's joint on the hub carrier, x from the axle centre, static",
+        _m,
+        "icsus",
+        "x_{uj}",
+        "parameter",
+    ),
+    (
+        "uj_z",
+        "parallelogram carrier: upper arm's joint on the hub carrier, z from the axle centre, static",
+        _m,
+        "icsus",
+        "z_{uj}",
+        "parameter",
+    ),
+    (
         "travel_bump",
         "front wheel travel from static ride height into bump (axle up), range of the analysis",
         _m,
@@ -243,6 +314,14 @@ _ENTRIES: list[tuple[str, str, sp.Expr, str, str, str]] = [
         _m,
         "icsus",
         "s_d",
+        "range",
+    ),
+    (
+        "steer_lock",
+        "wheel steer angle about the kingpin at the handlebar stops, static ride height, each side",
+        _rad,
+        "icsus",
+        r"\delta_{lock}",
         "range",
     ),
 ]
@@ -291,13 +370,15 @@ class Layout:
     title: str
     relay: bool  # handlebar -> relay -> hub carrier (else handlebar -> hub carrier)
     paired: bool  # each rod stage a mirrored pair (the thesis's four rods)
+    slider: bool = False  # the pair's second rod ends at the relay in a ball sliding on a pin
+    carrier: str = "arm"  # "arm": kingpin fixed in the swingarm; "parallelogram": two arms
 
 
 LAYOUTS: dict[str, Layout] = {
     "four-rod": Layout(
         "four-rod",
         "the thesis's arrangement (§6, Fig 5.3): two tie-rod pairs, handlebar -> bracket on the "
-        "swingarm -> hub carrier",
+        "swingarm -> hub carrier; over-constrained (each pair's second rod is redundant)",
         relay=True,
         paired=True,
     ),
@@ -308,6 +389,29 @@ LAYOUTS: dict[str, Layout] = {
         relay=False,
         paired=False,
     ),
+    "relay-rod": Layout(
+        "relay-rod",
+        "the thesis's chain with one rod per stage: handlebar -> bracket on the swingarm -> hub "
+        "carrier, kingpin in the swingarm",
+        relay=True,
+        paired=False,
+    ),
+    "slider-pair": Layout(
+        "slider-pair",
+        "the thesis's two pairs, each pair's second rod ending at the bracket in a ball that "
+        "slides on a pin along the rod (ball-and-slider end), kingpin in the swingarm",
+        relay=True,
+        paired=True,
+        slider=True,
+    ),
+    "parallelogram": Layout(
+        "parallelogram",
+        "one rod per stage (handlebar -> bracket on the lower arm -> hub carrier) with the hub "
+        "carrier on two arms (the front swingarm and an upper link), so the kingpin keeps its caster",
+        relay=True,
+        paired=False,
+        carrier="parallelogram",
+    ),
 }
 
 
@@ -316,23 +420,44 @@ class Geometry:
     """Stage 1: every point and axis at a configuration (q, u) as sympy expressions."""
 
     layout: Layout
-    q: tuple[sp.Symbol, ...]  # unknown body angles: (psi, delta) or (delta,)
+    q: tuple[sp.Symbol, ...]  # unknown body angles and slides, delta among them
     u: tuple[sp.Symbol, ...]  # (phi_h, a1)
     points: dict[str, sp.Matrix]  # named points at (q, u)
     static: dict[str, sp.Matrix]  # the same points at the static straight-ahead position
     rods: tuple[tuple[str, str, str], ...]  # (rod name, start point, end point), first of a pair
     mirrors: tuple[tuple[str, str, str], ...]  # the mirrored second rods of pairs
+    links: tuple[tuple[str, str, str], ...]  # other rigid links of the carrier (upper arm)
+    closed: tuple[tuple[str, str, str], ...]  # the rods the loop is closed on (one row each)
     kingpin_axis: sp.Matrix  # unit vector at (q, u)
     wheel_axis: sp.Matrix  # unit spin axis at (q, u)
     # output joint of each stage: (rod name, joint, body axis point, body axis direction)
     outputs_of_rods: tuple[tuple[str, str, str, sp.Matrix], ...]
 
+    @property
+    def every_rod(self) -> tuple[tuple[str, str, str], ...]:
+        """Every rigid rod and link: the constraints whose Jacobian rank gives the mobility."""
+        return (*self.rods, *self.mirrors, *self.links)
+
 
 def geometry(layout: Layout) -> Geometry:
-    """Points and axes of the linkage at a general configuration."""
-    phi, a1, delta = _sym("phi_h"), _sym("a1"), _sym("delta")
+    """Points and axes of the linkage at a general configuration.
+
+    The hub carrier is a body joined to the front swingarm's end (the static axle centre). On an
+    ``arm`` carrier it is fixed in the swingarm, so it pitches with it by a1 - alpha1; on a
+    ``parallelogram`` carrier it turns on the swingarm's end by its own pitch ``theta_c``, held
+    by an upper link (ball ends) from the chassis point ``pivot + (ua_x, 0, ua_z)`` to the carrier
+    point ``axle + (uj_x, 0, uj_z)``; with ua = uj the four points form a parallelogram and
+    theta_c = 0 at every travel (a curvilinear translation: the kingpin keeps its caster).
+    """
+    phi, a1, delta, psi = _sym("phi_h"), _sym("a1"), _sym("delta"), _sym("psi")
     l1, alpha1 = _sym("l1"), _sym("alpha1")
-    q = (_sym("psi"), delta) if layout.relay else (delta,)
+    para = layout.carrier == "parallelogram"
+    q: list[sp.Symbol] = [psi] if layout.relay else []
+    q.append(delta)
+    if para:
+        q.append(_sym("theta_c"))
+    if layout.slider:
+        q += [_sym("s1"), _sym("s2")] if layout.relay else [_sym("s1")]
     axle0 = sp.zeros(3, 1)
     pivot = sp.Matrix([-l1 * sp.cos(alpha1), 0, l1 * sp.sin(alpha1)])
     dalpha = a1 - alpha1  # R_y(dalpha) takes the swingarm from alpha1 to a1
@@ -340,14 +465,20 @@ def geometry(layout: Layout) -> Geometry:
     def swingarm(x: sp.Matrix) -> sp.Matrix:
         return _about(x, pivot, _Y, dalpha)
 
+    joint = swingarm(axle0)  # the carrier's joint on the swingarm's end
+    pitch = _sym("theta_c") if para else dalpha
+
+    def carrier(x: sp.Matrix) -> sp.Matrix:
+        return joint + _rotate(x - axle0, _Y, pitch)
+
     hb = _vec("hb_x", 0, "hb_z")
     hb_axis = _tilted(_sym("hb_rake"))
     kp_dir0 = _tilted(_sym("kp_caster"))
     eps = _sym("kp_caster")
     kp0 = axle0 - _sym("kp_offset") * sp.Matrix([sp.cos(eps), 0, sp.sin(eps)])
 
-    def hub(x: sp.Matrix) -> sp.Matrix:  # steer about the static kingpin, then the swingarm
-        return swingarm(_about(x, kp0, kp_dir0, delta))
+    def hub(x: sp.Matrix) -> sp.Matrix:  # steer about the static kingpin, then the carrier
+        return carrier(_about(x, kp0, kp_dir0, delta))
 
     static = {
         "pivot": pivot,
@@ -360,50 +491,68 @@ def geometry(layout: Layout) -> Geometry:
     pts = {
         "pivot": pivot,
         "axle": hub(axle0),
-        "kingpin": swingarm(kp0),
+        "kingpin": carrier(kp0),
         "head": hb,
         "b": _about(static["b"], hb, hb_axis, phi),
         "f": hub(static["f"]),
     }
+    links: list[tuple[str, str, str]] = []
+    if para:
+        static["carrier"] = axle0
+        static["upper_pivot"] = pivot + _vec("ua_x", 0, "ua_z")
+        static["upper_joint"] = axle0 + _vec("uj_x", 0, "uj_z")
+        pts["carrier"] = joint
+        pts["upper_pivot"] = static["upper_pivot"]
+        pts["upper_joint"] = carrier(static["upper_joint"])
+        links.append(("upper-arm", "upper_pivot", "upper_joint"))
     rl_axis0 = _tilted(_sym("rl_tilt"))
+    rl_axis = _rotate(rl_axis0, _Y, dalpha)
     outs = []
     if layout.relay:
-        psi = q[0]
         rl0 = _vec("rl_x", 0, "rl_z")
         static.update(relay=rl0, d=_vec("d_x", "d_y", "d_z"), e=_vec("e_x", "e_y", "e_z"))
         pts["relay"] = swingarm(rl0)
         for n in ("d", "e"):
             pts[n] = swingarm(_about(static[n], rl0, rl_axis0, psi))
         rods = (("handlebar-relay", "b", "d"), ("relay-knuckle", "e", "f"))
-        rl_axis = _rotate(rl_axis0, _Y, dalpha)
         outs = [("handlebar-relay", "d", "relay", rl_axis)]
     else:
         rods = (("handlebar-knuckle", "b", "f"),)
-    kp_axis = _rotate(kp_dir0, _Y, dalpha)
+    kp_axis = _rotate(kp_dir0, _Y, pitch)
     outs.append((rods[-1][0], "f", "kingpin", kp_axis))
     movers = {
         "b": lambda x: _about(x, hb, hb_axis, phi),
         "f": hub,
     }
     if layout.relay:
-        movers["d"] = movers["e"] = lambda x: swingarm(_about(x, static["relay"], rl_axis0, q[0]))
+        movers["d"] = movers["e"] = lambda x: swingarm(_about(x, static["relay"], rl_axis0, psi))
     mirrors = []
     if layout.paired:
         mirror = sp.diag(1, -1, 1)
+        slides = dict(zip(("d", "e"), (_sym("s1"), _sym("s2")), strict=False))
         for name, a, b in rods:
             for n in (a, b):
                 static[n + "m"] = mirror * static[n]
                 pts[n + "m"] = movers[n](static[n + "m"])
+            if layout.slider:  # the relay end's ball slides on a pin fixed in the relay,
+                # along the rod's static direction
+                n = a if a in slides else b
+                r0 = static[b + "m"] - static[a + "m"]
+                pin = _rotate(_rotate(r0 / _length(r0), rl_axis0, psi), _Y, dalpha)
+                pts[n + "m"] = pts[n + "m"] + slides[n] * pin
             mirrors.append((name + " (mirrored)", a + "m", b + "m"))
-    wheel = _rotate(_rotate(_Y, kp_dir0, delta), _Y, dalpha)
+    closed = (*rods, *(mirrors if layout.slider else ()), *links)
+    wheel = _rotate(_rotate(_Y, kp_dir0, delta), _Y, pitch)
     return Geometry(
         layout=layout,
-        q=q,
+        q=tuple(q),
         u=(phi, a1),
         points=pts,
         static=static,
         rods=rods,
         mirrors=tuple(mirrors),
+        links=tuple(links),
+        closed=closed,
         kingpin_axis=kp_axis,
         wheel_axis=wheel,
         outputs_of_rods=tuple(outs),
@@ -414,15 +563,75 @@ def _length(x: sp.Matrix) -> sp.Expr:
     return sp.sqrt(x.dot(x))
 
 
+def _rod_residual(g: Geometry, a: str, b: str) -> sp.Expr:
+    """(|r|**2 - L**2) / (2 L) in metres, L the static length: zero where the rod fits."""
+    r = g.points[b] - g.points[a]
+    r0 = g.static[b] - g.static[a]
+    L2 = r0.dot(r0)
+    return (r.dot(r) - L2) / (2 * sp.sqrt(L2))
+
+
 def loop_closure(g: Geometry) -> list[sp.Expr]:
-    """Stage 2: one constraint per (first) rod, in metres: (|r|**2 - L**2) / (2 L), L static."""
-    out = []
-    for _, a, b in g.rods:
-        r = g.points[b] - g.points[a]
-        r0 = g.static[b] - g.static[a]
-        L2 = r0.dot(r0)
-        out.append((r.dot(r) - L2) / (2 * sp.sqrt(L2)))
-    return out
+    """Stage 2: one constraint per closed rod, in metres: (|r|**2 - L**2) / (2 L), L static.
+
+    The closed rods are the first rod of each stage, the slider rods (their slide is an unknown)
+    and the carrier's upper link; an over-constrained pair's second rod is left out and its
+    length mismatch is an output.
+    """
+    return [_rod_residual(g, a, b) for _, a, b in g.closed]
+
+
+def constraints(g: Geometry) -> list[sp.Expr]:
+    """Every rigid rod's constraint (the pairs' second rods too), for the mobility count."""
+    return [_rod_residual(g, a, b) for _, a, b in g.every_rod]
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A joint of the Kutzbach-Gruebler count: the bodies it joins and its freedoms."""
+
+    name: str
+    bodies: tuple[str, str]
+    freedoms: int  # 1 revolute, 3 spherical, 4 ball on a slider pin
+
+
+def bodies_and_joints(layout: Layout) -> tuple[tuple[str, ...], tuple[Joint, ...], int]:
+    """The bodies (chassis first), the joints and the idle freedoms (a rod's spin between balls)."""
+    bodies = ["chassis", "handlebar", "swingarm", "hub"]
+    joints = [
+        Joint("steering head", ("chassis", "handlebar"), 1),
+        Joint("swingarm pivot", ("chassis", "swingarm"), 1),
+    ]
+    carrier = "swingarm"
+    if layout.carrier == "parallelogram":
+        bodies += ["carrier", "upper-arm"]
+        joints += [
+            Joint("carrier on the swingarm", ("swingarm", "carrier"), 1),
+            Joint("upper arm, chassis ball", ("chassis", "upper-arm"), 3),
+            Joint("upper arm, carrier ball", ("upper-arm", "carrier"), 3),
+        ]
+        carrier = "carrier"
+    joints.append(Joint("kingpin", (carrier, "hub"), 1))
+    idle = 1 if layout.carrier == "parallelogram" else 0
+    stages = [("handlebar", "relay"), ("relay", "hub")] if layout.relay else [("handlebar", "hub")]
+    if layout.relay:
+        bodies.append("relay")
+        joints.append(Joint("relay axis", ("swingarm", "relay"), 1))
+    for a, b in stages:
+        for k in range(2 if layout.paired else 1):
+            rod = f"rod {a}-{b}" + (" (mirrored)" if k else "")
+            bodies.append(rod)
+            slide = bool(k) and layout.slider  # a second rod's relay end is the slider
+            joints.append(Joint(f"{rod} at {a}", (a, rod), 4 if slide and a == "relay" else 3))
+            joints.append(Joint(f"{rod} at {b}", (rod, b), 4 if slide and b == "relay" else 3))
+            idle += 1
+    return tuple(bodies), tuple(joints), idle
+
+
+def gruebler(layout: Layout) -> int:
+    """Kutzbach-Gruebler mobility: 6 (n - 1) - sum(6 - f) - idle freedoms."""
+    bodies, joints, idle = bodies_and_joints(layout)
+    return 6 * (len(bodies) - 1) - sum(6 - j.freedoms for j in joints) - idle
 
 
 def _rod_length(g: Geometry, a: str, b: str) -> tuple[sp.Expr, sp.Expr]:
@@ -456,9 +665,11 @@ def solution(g: Geometry) -> dict[str, sp.Expr]:
         out[f"transmission[{name}]"] = sp.asin(
             sp.Abs(rod.dot(tangent)) / (_length(rod) * _length(tangent))
         )
+    closed = {n for n, _, _ in g.closed}
     for name, a, b in g.mirrors:
-        now, static = _rod_length(g, a, b)
-        out[f"mismatch[{name}]"] = now - static
+        if name not in closed:
+            now, static = _rod_length(g, a, b)
+            out[f"mismatch[{name}]"] = now - static
     return out
 
 
@@ -471,16 +682,16 @@ def linearization(
     forces (tension positive) for a handlebar torque T follow from virtual work with massless
     rods and the road's moment M about the kingpin reacting: F_q^T f = -M e_delta and
     T = F_phi^T f, so M = T * (d delta / d phi_h)**-1 and f = -F_q^-T e_delta T / (d delta / d phi_h);
-    they are given per N*m of T.
+    they are given per N*m of T. A slider rod's slide is one of q, so its row of F_q^T f = ...
+    says that it carries no force.
     """
     q = sp.Matrix(g.q)
     F = sp.Matrix(closure)
     Fq = F.jacobian(q)
     Fu = F.jacobian(sp.Matrix(g.u))
-    Fq_inv = sp.Matrix([[1 / Fq[0, 0]]]) if len(g.q) == 1 else _inv2(Fq)
-    dq = -Fq_inv * Fu
+    idx = list(g.q).index(_sym("delta"))
+    dq = _solve(Fq, -Fu)
     ds_da = -_sym("l1") * sp.cos(_sym("a1"))
-    idx = len(g.q) - 1  # delta is last
     ratio = dq[idx, 0]
     out = {"steering_ratio": ratio, "bump_steer": dq[idx, 1] / ds_da}
     for name in ("trail", "caster"):
@@ -492,15 +703,20 @@ def linearization(
         out[f"d{name}_ds"] = total[0, 1] / ds_da
     e = sp.zeros(len(g.q), 1)
     e[idx] = 1
-    forces = -Fq_inv.T * e / ratio
-    for i, (name, _, _) in enumerate(g.rods):
+    forces = -_solve(Fq.T, e) / ratio
+    for i, (name, _, _) in enumerate(g.closed):
         out[f"force[{name}]"] = forces[i]
     return out
 
 
-def _inv2(A: sp.Matrix) -> sp.Matrix:
-    det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
-    return sp.Matrix([[A[1, 1], -A[0, 1]], [-A[1, 0], A[0, 0]]]) / det
+def _solve(A: sp.Matrix, B: sp.Matrix) -> sp.Matrix:
+    """A**-1 B without simplification (closed forms for 1x1 and 2x2, else LU)."""
+    if A.shape == (1, 1):
+        return B / A[0, 0]
+    if A.shape == (2, 2):
+        det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+        return sp.Matrix([[A[1, 1], -A[0, 1]], [-A[1, 0], A[0, 0]]]) * B / det
+    return A.LUsolve(B)
 
 
 OUTPUT_UNITS = {
@@ -538,6 +754,7 @@ class SteeringSpec:
     u: tuple[sp.Symbol, ...]
     parameters: tuple[sp.Symbol, ...]
     closure: list[sp.Expr]
+    constraints: list[sp.Expr]
     outputs: dict[str, sp.Expr]
     ratios: dict[str, sp.Expr]
     taylor: dict[str, sp.Expr]
@@ -545,6 +762,10 @@ class SteeringSpec:
     points: list[sp.Expr]
     rods: tuple[tuple[str, str, str], ...]
     mirrors: tuple[tuple[str, str, str], ...]
+    links: tuple[tuple[str, str, str], ...]
+    closed: tuple[tuple[str, str, str], ...]
+    every_rod: tuple[tuple[str, str, str], ...]
+    gruebler: int
 
 
 def spec(layout_name: str) -> SteeringSpec:
@@ -552,6 +773,7 @@ def spec(layout_name: str) -> SteeringSpec:
     lay = LAYOUTS[layout_name]
     g = geometry(lay)
     closure = loop_closure(g)
+    cons = constraints(g)
     sol = solution(g)
     lin = linearization(g, closure, sol)
     at0 = {s: 0 for s in g.q}
@@ -561,7 +783,7 @@ def spec(layout_name: str) -> SteeringSpec:
     names = tuple(sorted(g.points))
     pts = [c for n in names for c in g.points[n]]
     used = set().union(
-        *(sp.sympify(e).free_symbols for e in [*closure, *sol.values(), *lin.values(), *pts])
+        *(sp.sympify(e).free_symbols for e in [*closure, *cons, *sol.values(), *lin.values(), *pts])
     )
     used -= set(g.q) | set(g.u)
     order = [s for s in (STEERING_TABLE[n].symbol for n in STEERING_TABLE) if s in used]
@@ -571,6 +793,7 @@ def spec(layout_name: str) -> SteeringSpec:
         u=g.u,
         parameters=tuple(order),
         closure=closure,
+        constraints=cons,
         outputs=sol,
         ratios=lin,
         taylor=taylor,
@@ -578,4 +801,84 @@ def spec(layout_name: str) -> SteeringSpec:
         points=pts,
         rods=g.rods,
         mirrors=g.mirrors,
+        links=g.links,
+        closed=g.closed,
+        every_rod=g.every_rod,
+        gruebler=gruebler(lay),
     )
+
+
+def paired_jacobian_at_static(layout_name: str = "four-rod") -> dict[str, sp.Matrix]:
+    """The Jacobian of every rod's constraint over (phi_h, a1, q) at static straight-ahead.
+
+    For the thesis's mirrored pairs each second rod's row is its first rod's row with the
+    steering columns (phi_h, psi, delta) negated, so the rows sum to twice the travel column:
+    returned as ``jacobian``, ``mirror_rule`` (diag(-1, 1, -1, -1)) and the travel entries
+    ``travel_column`` of the first rods.
+    """
+    g = geometry(LAYOUTS[layout_name])
+    coords = sp.Matrix([*g.u, *g.q])
+    at0 = {s: 0 for s in g.q}
+    at0.update({_sym("phi_h"): 0, _sym("a1"): _sym("alpha1")})
+    J = sp.Matrix(constraints(g)).jacobian(coords).subs(at0)
+    rule = sp.diag(*[1 if c == _sym("a1") else -1 for c in coords])
+    return {"jacobian": J, "mirror_rule": rule, "coords": coords, "n_first": len(g.rods)}
+
+
+def verification_section() -> list[str]:
+    """Markdown for generated/VERIFICATION.md: the thesis's Fig 5.3 linkage is over-constrained."""
+    rows = []
+    for name, lay in LAYOUTS.items():
+        g = geometry(lay)
+        n_c, n_r = len(g.u) + len(g.q), len(g.every_rod)
+        rows.append(
+            f"| `{name}` | {n_c} | {n_r} | {n_c - n_r} | {gruebler(lay)} | "
+            f"{'yes' if lay.carrier == 'parallelogram' else 'no (kingpin in the swingarm)'} |"
+        )
+    jac = paired_jacobian_at_static()
+    J, rule, n = jac["jacobian"], jac["mirror_rule"], jac["n_first"]
+    holds = all(
+        sp.simplify(J[n + i, k] - J[i, k] * rule[k, k]) == 0
+        for i in range(n)
+        for k in range(J.shape[1])
+    )
+    ia1 = list(jac["coords"]).index(_sym("a1"))
+    travel = [sp.simplify(J[i, ia1]) for i in range(n)]
+    names = [r[0] for r in geometry(LAYOUTS["four-rod"]).rods]
+    out = [
+        "## §6's steering (Fig 5.3): the four-rod linkage is over-constrained",
+        "",
+        "The thesis draws two tie-rod pairs: handlebar -> bracket on the front swingarm -> hub",
+        "carrier, each pair a mirror image (`derivation/steering.py`, layout `four-rod`). A",
+        "mechanism that steers and rides needs two degrees of freedom (handlebar and travel). The",
+        "count of coordinates (phi_h, a1 and the body angles and slides q) minus rigid rods, and",
+        "the Kutzbach-Gruebler count of bodies and joints (`bodies_and_joints`), per layout:",
+        "",
+        "| layout | coordinates | rigid rods | coordinates - rods | Kutzbach-Gruebler | caster constant |",
+        "|---|---|---|---|---|---|",
+        *rows,
+        "",
+        "At static straight-ahead each mirrored rod's Jacobian row equals its first rod's row with",
+        "the steering columns (phi_h, psi, delta) negated: "
+        + (
+            "**holds** (sympy simplifies every difference to zero)"
+            if holds
+            else "**does not hold**"
+        )
+        + ". So the two rows of a pair add up to a vector along the a1",
+        "column alone, and the four rows span at most three directions: the rank is at most 3 of",
+        "4, the first-order freedom is the steer, and the travel a1 is locked unless both first",
+        "rods' travel entries vanish (the handlebar-relay entry vanishes when that rod's line",
+        "passes through the swingarm pivot axis in side view):",
+        "",
+        *(f"- {nm}: `d F / d a1 = {sp.sstr(t)}`" for nm, t in zip(names, travel, strict=True)),
+        "",
+        "Away from static the symmetry is gone and the rank is 4 of 4: with rigid rods the",
+        "thesis's linkage is a structure, and with the loop closed on the first rods the mirrored",
+        "rods must change length. `icsus steering --layout four-rod` computes that mismatch on a",
+        "parameter set (the report tabulates it); the layouts `relay-rod` (one rod per stage),",
+        "`slider-pair` (each second rod ends on a ball that slides on a pin along the rod, so it",
+        "carries no load) and `parallelogram` (one rod per stage, hub carrier on two arms) have",
+        "mobility 2.",
+    ]
+    return out

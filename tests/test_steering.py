@@ -62,6 +62,11 @@ def test_loop_closure_residual_across_the_workspace(sport):
     for k, v in res.grids.items():
         if k.startswith("mismatch["):
             assert abs(v[np.argmin(np.abs(res.travel)), np.argmin(np.abs(res.phi))]) < 1e-12
+    # the steer range ends where the wheel stands at the set's lock, at static ride height
+    i0 = res.i0
+    lock = sport.values["steer_lock"]
+    assert res.grids["delta"][i0, 0] == pytest.approx(-lock, abs=1e-12)
+    assert res.grids["delta"][i0, -1] == pytest.approx(lock, abs=1e-12)
 
 
 def test_published_trail_and_caster_at_static(sport):
@@ -86,14 +91,25 @@ def _on_pivot_axis(geom: st.SteeringGeometry) -> st.SteeringGeometry:
 
 
 def test_parallelogram_tie_rod_gives_zero_bump_steer_at_all_travel(sport):
-    geom = _on_pivot_axis(sport)
-    res = st.analyse(geom, n_phi=3, n_travel=9, phi_max=10 * DEG)
+    """Straight ahead, a rod between two bodies that turn relative to each other about one axis
+    keeps its length if one end is on that axis: the lever joint on the swingarm pivot axis
+    (every rod of an arm carrier then rides with the swingarm); on the parallelogram carrier,
+    which turns relative to the swingarm about the axle's transverse axis, also the hub
+    carrier's joint on that axis."""
+    geom = _on_pivot_axis(sport).with_values(steer_lock=10 * DEG)
+    if sport.layout == "parallelogram":
+        geom = geom.with_values(f_x=0.0, f_z=0.0)
+    res = st.analyse(geom, n_phi=3, n_travel=9)
     j0 = int(np.argmin(np.abs(res.phi)))
     assert np.max(np.abs(res.grids["delta"][:, j0])) < 1e-12
     assert np.max(np.abs(res.grids["bump_steer"][:, j0])) < 1e-9
     # ... and the planted error: 10 mm off the axis gives bump steer the check sees
     bad = geom.with_values(b_z=geom.values["b_z"] + 0.01)
-    res_bad = st.analyse(bad, n_phi=3, n_travel=9, phi_max=10 * DEG)
+    res_bad = st.analyse(bad, n_phi=3, n_travel=9)
+    assert np.max(np.abs(res_bad.grids["delta"][:, j0])) > 1e-3
+    if sport.layout == "parallelogram":
+        bad = geom.with_values(f_z=0.01)
+        res_bad = st.analyse(bad, n_phi=3, n_travel=9)
     assert np.max(np.abs(res_bad.grids["delta"][:, j0])) > 1e-3
 
 
@@ -190,50 +206,165 @@ def _continued(lk, phi, s, steps=12):
     return q, r
 
 
-def _independent_delta(v: dict, layout: str, phi: float, s: float, guess) -> np.ndarray:
-    """Separately written: scipy rotations of the raw points and least_squares on rod lengths."""
+def _up(tilt):
+    return np.array([-math.sin(tilt), 0.0, math.cos(tilt)])
+
+
+def _turn(x, centre, axis, ang):
+    return centre + Rotation.from_rotvec(np.asarray(axis) * ang).apply(x - centre)
+
+
+_EY = np.array([0.0, 1.0, 0.0])
+
+
+def _independent(v: dict, layout: str, phi: float, s: float, guess) -> dict:
+    """Separately written spatial loop: scipy rotations of the raw [steering] points, the hub
+    carrier's pitch from its upper link (parallelogram), the slides of a slider pair, solved by
+    least_squares on the rod lengths; then delta, caster, trail and the mirrored rods' mismatch
+    from the solved points. It shares no code with the package's derivation or solver."""
     l1, a0 = v["l1"], v["alpha1"]
     a1 = math.asin(math.sin(a0) - s / l1)
     pivot = np.array([-l1 * math.cos(a0), 0.0, l1 * math.sin(a0)])
-
-    def up(tilt):
-        return np.array([-math.sin(tilt), 0.0, math.cos(tilt)])
-
-    def turn(x, centre, axis, ang):
-        return centre + Rotation.from_rotvec(axis * ang).apply(x - centre)
+    axle = np.zeros(3)
+    relay, paired, slider = (
+        layout != "single-rod",
+        layout in ("four-rod", "slider-pair"),
+        (layout == "slider-pair"),
+    )
+    para = layout == "parallelogram"
 
     def arm(x):
-        return turn(x, pivot, np.array([0.0, 1.0, 0.0]), a1 - a0)
+        return _turn(x, pivot, _EY, a1 - a0)
 
     head = np.array([v["hb_x"], 0.0, v["hb_z"]])
     eps = v["kp_caster"]
     kp = -v["kp_offset"] * np.array([math.cos(eps), 0.0, math.sin(eps)])
     P = {k: np.array([v[k + "_x"], v[k + "_y"], v[k + "_z"]]) for k in "bdef" if k + "_x" in v}
-    b = turn(P["b"], head, up(v["hb_rake"]), phi)
+    if paired:
+        P.update({k + "m": P[k] * [1, -1, 1] for k in list(P)})
+    names = ["psi"] * relay + ["delta"] + ["theta"] * para + ["s1", "s2"] * slider
+
+    def carrier_of(x, theta):  # the hub carrier's motion: joined at the axle to the arm's end
+        pitch = theta if para else a1 - a0
+        return arm(axle) + Rotation.from_rotvec(_EY * pitch).apply(x - axle)
+
+    def pose(x):
+        c = dict(zip(names, x, strict=True))
+        theta = c.get("theta", 0.0)
+        pts = {"b": _turn(P["b"], head, _up(v["hb_rake"]), phi)}
+        if paired:
+            pts["bm"] = _turn(P["bm"], head, _up(v["hb_rake"]), phi)
+        hub_ang = c["delta"]
+        for k in ("f", "fm"):
+            if k in P:
+                pts[k] = carrier_of(_turn(P[k], kp, _up(eps), hub_ang), theta)
+        if relay:
+            rl = np.array([v["rl_x"], 0.0, v["rl_z"]])
+            for k in ("d", "e", "dm", "em"):
+                if k in P:
+                    pts[k] = arm(_turn(P[k], rl, _up(v["rl_tilt"]), c["psi"]))
+            if slider:  # each mirrored rod's relay ball slides along the rod's static direction
+                for k, a, b in (("s1", "bm", "dm"), ("s2", "em", "fm")):
+                    pin = (P[b] - P[a]) / np.linalg.norm(P[b] - P[a])
+                    moved = arm(_turn(pin, np.zeros(3), _up(v["rl_tilt"]), c["psi"]) + pivot)
+                    end = "dm" if k == "s1" else "em"
+                    pts[end] = pts[end] + c[k] * (moved - arm(pivot))
+        if para:
+            pts["up"] = pivot + np.array([v["ua_x"], 0.0, v["ua_z"]])
+            pts["uj"] = carrier_of(np.array([v["uj_x"], 0.0, v["uj_z"]]), theta)
+            P0 = {"up": pts["up"], "uj": np.array([v["uj_x"], 0.0, v["uj_z"]])}
+        else:
+            P0 = {}
+        return pts, {**P, **P0}, c
+
+    first = [("b", "d"), ("e", "f")] if relay else [("b", "f")]
+    closed = list(first) + ([("bm", "dm"), ("em", "fm")] if slider else [])
+    closed += [("up", "uj")] if para else []
 
     def resid(x):
-        if layout == "single-rod":
-            f = arm(turn(P["f"], kp, up(eps), x[0]))
-            return [np.linalg.norm(f - b) - np.linalg.norm(P["f"] - P["b"])]
-        rl = np.array([v["rl_x"], 0.0, v["rl_z"]])
-        d = arm(turn(P["d"], rl, up(v["rl_tilt"]), x[0]))
-        e = arm(turn(P["e"], rl, up(v["rl_tilt"]), x[0]))
-        f = arm(turn(P["f"], kp, up(eps), x[1]))
-        return [
-            np.linalg.norm(d - b) - np.linalg.norm(P["d"] - P["b"]),
-            np.linalg.norm(f - e) - np.linalg.norm(P["f"] - P["e"]),
-        ]
+        pts, p0, _ = pose(x)
+        return [np.linalg.norm(pts[b] - pts[a]) - np.linalg.norm(p0[b] - p0[a]) for a, b in closed]
 
-    return least_squares(resid, guess, xtol=1e-15, ftol=1e-15, gtol=1e-15).x
+    x = least_squares(resid, guess, xtol=1e-15, ftol=1e-15, gtol=1e-15).x
+    pts, p0, c = pose(x)
+    # kingpin and wheel spin axes from the carrier's pitch, contact below the wheel centre
+    pitch = c.get("theta", 0.0) if para else a1 - a0
+    k_axis = Rotation.from_rotvec(_EY * pitch).apply(_up(eps))
+    spin = Rotation.from_rotvec(_EY * pitch).apply(
+        Rotation.from_rotvec(_up(eps) * c["delta"]).apply(_EY)
+    )
+    centre = carrier_of(_turn(axle, kp, _up(eps), c["delta"]), c.get("theta", 0.0))
+    down = np.array([0.0, 0.0, -1.0]) + spin * spin[2]  # the wheel plane's downward direction
+    contact = centre + v["rho1"] * down / np.linalg.norm(down)
+    k_point = carrier_of(kp, c.get("theta", 0.0))
+    ground = k_point + k_axis * (contact[2] - k_point[2]) / k_axis[2]
+    forward = np.cross(spin, [0.0, 0.0, 1.0])
+    out = {
+        "q": x,
+        "delta": c["delta"],
+        "caster": math.atan2(-k_axis[0], k_axis[2]),
+        "trail": float(np.dot(ground - contact, forward / np.linalg.norm(forward))),
+        "residual": float(np.max(np.abs(resid(x)))),
+    }
+    if paired and not slider:
+        for a, b, name in (("bm", "dm", "handlebar-relay"), ("em", "fm", "relay-knuckle")):
+            out[f"mismatch[{name} (mirrored)]"] = np.linalg.norm(pts[b] - pts[a]) - np.linalg.norm(
+                p0[b] - p0[a]
+            )
+    return out
 
 
-@pytest.mark.parametrize("phi_deg, s_mm", [(12.0, 0.0), (-28.0, 60.0), (25.0, -35.0)])
-def test_exact_solution_matches_an_independent_numerical_solve(sport, phi_deg, s_mm):
-    lk = st.Linkage(sport)
-    q, r = _continued(lk, phi_deg * DEG, s_mm * 1e-3)
-    assert r < 1e-12
-    q_ind = _independent_delta(sport.values, sport.layout, phi_deg * DEG, s_mm * 1e-3, q * 0.9)
-    np.testing.assert_allclose(q_ind, q, atol=1e-9)
+def _independent_bump_steer(v, layout, phi, s, guess, h=2e-4):
+    """d delta / d travel by the five-point central difference of the independent loop."""
+    d = {k: _independent(v, layout, phi, s + k * h, guess)["delta"] for k in (-2, -1, 1, 2)}
+    return (d[-2] - 8 * d[-1] + 8 * d[1] - d[2]) / (12 * h)
+
+
+HIDDEN = [(12.0, 0.0), (-21.0, 61.0), (19.0, -35.0), (-7.5, -12.0), (22.0, 79.0)]
+
+
+@pytest.mark.parametrize("set_name", ["sport", "sport-chain"])
+@pytest.mark.parametrize("layout", ["parallelogram", "four-rod", "slider-pair"])
+def test_exact_solution_matches_an_independent_spatial_loop(set_name, layout):
+    """delta, caster, trail, bump steer and the mirrored rods' mismatch at positions off the
+    analysis grid, against the separately written scipy loop, to 1e-9 (bump steer by central
+    differences of the independent delta, 1e-8 rad/m)."""
+    geom = st.load_geometry(set_name, layout=layout)
+    lk = st.Linkage(geom)
+    for phi_deg, s_mm in HIDDEN:
+        phi, s = phi_deg * DEG, s_mm * 1e-3
+        q, r = _continued(lk, phi, s)
+        assert r < 1e-12
+        ind = _independent(geom.values, layout, phi, s, q * 0.9)
+        assert ind["residual"] < 1e-12
+        np.testing.assert_allclose(ind["q"], q, atol=1e-9)
+        out = lk.evaluate(q, phi, s)
+        for k in ("delta", "caster", "trail"):
+            assert out[k] == pytest.approx(ind[k], abs=1e-9), k
+        for k, val in ind.items():
+            if k.startswith("mismatch["):
+                assert out[k] == pytest.approx(val, abs=1e-9), k
+        bump = _independent_bump_steer(geom.values, layout, phi, s, q)
+        assert out["bump_steer"] == pytest.approx(bump, abs=1e-8)
+
+
+def test_four_rod_mismatch_over_the_grid_is_the_independent_one():
+    """The reported largest mismatch is the independent loop's at the grid position named."""
+    geom = st.load_geometry("sport", layout="four-rod")
+    res = st.analyse(geom, n_phi=9, n_travel=7)
+    rec = res.record()
+    lk = rec["lock_up"]
+    assert rec["mobility"] < 2 and lk["rod"] in (
+        "handlebar-relay (mirrored)",
+        "relay-knuckle (mirrored)",
+    )
+    j = int(np.argmin(np.abs(np.degrees(res.phi) - lk["phi_h_deg"])))
+    i = int(np.argmin(np.abs(res.travel * 1e3 - lk["travel_mm"])))
+    q = np.array([res.grids[n][i, j] for n in ("psi", "delta")])
+    ind = _independent(geom.values, "four-rod", res.phi[j], res.travel[i], q)
+    assert ind[f"mismatch[{lk['rod']}]"] == pytest.approx(lk["rod_length_mismatch_m"], abs=1e-9)
+    assert abs(lk["rod_length_mismatch_m"]) == pytest.approx(rec["rod_length_mismatch_max_m"])
+    assert rec["rod_length_mismatch_max_m"] > 0.03  # the thesis's pairs fight by centimetres
 
 
 def test_tie_rod_force_from_virtual_work_balances_the_handlebar():
@@ -254,6 +385,58 @@ def test_tie_rod_force_from_virtual_work_balances_the_handlebar():
     assert f_per_T * dl_dphi == pytest.approx(1.0, rel=1e-7)
 
 
+def test_slider_rods_carry_no_force():
+    """Virtual work on a slide: a rod whose ball slides along it can push nothing."""
+    geom = st.load_geometry("sport", layout="slider-pair")
+    lk = st.Linkage(geom)
+    q, _ = _continued(lk, 15 * DEG, 0.03)
+    out = lk.evaluate(q, 15 * DEG, 0.03)
+    assert (
+        out["force[handlebar-relay (mirrored)]"] == 0.0
+        or abs(out["force[handlebar-relay (mirrored)]"]) < 1e-12
+    )
+    assert abs(out["force[relay-knuckle (mirrored)]"]) < 1e-12
+    assert abs(out["force[handlebar-relay]"]) > 1.0
+
+
+def _fd_rank(v, layout, phi, s, q, h=1e-6):
+    """Rank of the rods' length Jacobian over (phi_h, a1, q) by central differences of the
+    independent loop's point positions (every rod, a pair's second rod too)."""
+    lk = st.Linkage(st.load_geometry("sport", layout=layout))
+
+    def lengths(x):
+        pts = lk.points(x[2:], x[0], v["l1"] * (math.sin(v["alpha1"]) - math.sin(x[1])))
+        return np.array([np.linalg.norm(pts[b] - pts[a]) for _, a, b in lk.mod.CONSTRAINT_RODS])
+
+    x0 = np.r_[phi, math.asin(math.sin(v["alpha1"]) - s / v["l1"]), q]
+    J = np.array([(lengths(x0 + h * e) - lengths(x0 - h * e)) / (2 * h) for e in np.eye(len(x0))]).T
+    sv = np.linalg.svd(J, compute_uv=False)
+    return len(x0) - int(np.sum(sv > 1e-6 * sv.max()))
+
+
+@pytest.mark.parametrize("layout", st.LAYOUTS)
+def test_mobility_is_the_rank_deficiency_of_every_rod_and_the_gruebler_count(layout):
+    geom = st.load_geometry("sport", layout=layout)
+    res = st.analyse(geom, n_phi=5, n_travel=5)
+    rec = res.record()
+    lk = st.Linkage(geom)
+    for phi_deg, s_mm in ((0.0, 0.0), (14.0, 40.0)):
+        q, _ = _continued(lk, phi_deg * DEG, s_mm * 1e-3)
+        m, _ = lk.mobility(q, phi_deg * DEG, s_mm * 1e-3)
+        assert m == _fd_rank(geom.values, layout, phi_deg * DEG, s_mm * 1e-3, q)
+    if layout == "four-rod":  # over-constrained: a structure, one first-order steer at static
+        assert rec["gruebler"] == 0 and rec["mobility"] == 0 and rec["mobility_static"] == 1
+        assert rec["lock_up"]["rod"].endswith("(mirrored)")
+        assert rec["rod_length_mismatch_max_m"] > 0.03
+    else:
+        assert rec["gruebler"] == 2 and rec["mobility"] == 2 and rec["mobility_grid"] == [2, 2]
+        assert rec["lock_up"] is None and rec["rod_length_mismatch_max_m"] == 0.0
+
+
+def _stated(msg: str, what: str) -> float:
+    return float(msg.split(f"{what} ", 1)[1].split()[0])
+
+
 def test_rod_that_cannot_close_is_refused_in_one_line(capsys):
     geom = st.load_geometry("sport", layout="single-rod").with_values(f_y=0.03)
     with pytest.raises(st.AssemblyError) as err:
@@ -261,29 +444,38 @@ def test_rod_that_cannot_close_is_refused_in_one_line(capsys):
     msg = str(err.value)
     assert "'handlebar-knuckle'" in msg and "handlebar" in msg and "travel" in msg
     assert "closes for handlebar" in msg and "\n" not in msg
+    # the range it names assembles, and does not contain the failing position
+    phi = _stated(msg, "at handlebar")
+    s = _stated(msg, "travel") * 1e-3
+    lo, hi = (float(x) for x in msg.split("closes for handlebar ")[1].split()[0].split(".."))
+    assert not lo <= phi <= hi
+    lk = st.Linkage(geom)
+    for edge in (lo, hi):
+        q, r = _continued(lk, edge * DEG, s, steps=400)
+        assert r < 1e-9, edge
     status = main(["steering", "--layout", "single-rod", "--set", "f_y=0.03"])
     cap = capsys.readouterr()
     assert status == 2 and len(cap.err.splitlines()) == 1 and "Traceback" not in cap.err
     assert "handlebar-knuckle" in cap.err
 
 
-def test_locking_positions_are_reported_not_passed_through():
-    geom, _ = _planar(a=0.07, c=0.05, th2=90 * DEG, th4=90 * DEG)
-    lk = st.Linkage(geom)
-    lo, hi = 0.0, 80 * DEG  # the edge of assembly in phi_h at static travel, by bisection
-    for _ in range(40):
-        mid = 0.5 * (lo + hi)
-        q, r = _continued(lk, mid, 0.0, steps=40)
-        ok = r < 1e-12 and lk.evaluate(q, mid, 0.0)["transmission[handlebar-knuckle]"] > 1e-4
-        lo, hi = (mid, hi) if ok else (lo, mid)
-    res = st.analyse(geom, phi_max=lo - 1e-9, n_phi=41, n_travel=1)
-    rec = res.record()
-    assert rec["locking"], "a transmission angle near zero at the edge must be reported"
-    assert all(x["transmission_deg"] < st.LOCK_DEG for x in rec["locking"])
-    assert None in rec["curves"]["steering_ratio_vs_phi_h"]  # masked, not a huge number
-    finite = [r for r in rec["curves"]["steering_ratio_vs_phi_h"] if r is not None]
-    assert max(abs(r) for r in finite) < 50
-    json.dumps(rec, allow_nan=False)
+def test_steer_lock_beyond_the_transmission_angle_limit_is_refused_in_one_line(capsys):
+    geom = st.load_geometry("sport", layout="parallelogram")
+    with pytest.raises(st.AssemblyError) as err:
+        st.analyse(geom, steer_lock=45 * DEG, n_phi=9, n_travel=5)
+    msg = str(err.value)
+    assert "transmission-angle limit" in msg and "steer_lock 45" in msg and "\n" not in msg
+    # the lock it names as admissible is admitted, and the rod's angle there is above the limit
+    ok = float(msg.rsplit("lock of about ", 1)[1].split()[0])
+    assert 23 < ok < 45
+    res = st.analyse(geom, steer_lock=(ok - 1.0) * DEG, n_phi=9, n_travel=5)
+    assert min(res.record()["transmission_min_deg"].values()) > st.MIN_TRANSMISSION_DEG
+    assert main(["steering", "--steer-lock", "45"]) == 2
+    cap = capsys.readouterr()
+    assert len(cap.err.splitlines()) == 1 and "transmission-angle limit" in cap.err
+    # a lock the linkage cannot reach at all
+    assert main(["steering", "--steer-lock", "85"]) == 2
+    assert len(capsys.readouterr().err.splitlines()) == 1
 
 
 def test_cli_json_has_the_static_figures_and_curves(capsys):
@@ -295,10 +487,19 @@ def test_cli_json_has_the_static_figures_and_curves(capsys):
         "bump_steer_deg_per_10mm",
         "trail_m",
         "caster_deg",
+        "caster_range_deg",
+        "trail_range_m",
+        "bump_steer_peak_deg_per_10mm",
+        "bump_steer_peak_straight_ahead_deg_per_10mm",
+        "steer_lock_deg",
+        "rod_length_mismatch_max_m",
     ):
         assert math.isfinite(rec[key]), key
     assert rec["loop_closure_residual"] < 1e-12
     assert rec["trail_m"] == pytest.approx(0.0962, abs=1e-4)
+    assert rec["steer_lock_deg"] == pytest.approx(23.0)
+    assert rec["mobility"] == 2
+    assert rec["bump_steer_peak_deg_per_10mm"] >= rec["bump_steer_peak_straight_ahead_deg_per_10mm"]
     assert len(rec["curves"]["delta_vs_travel_deg"]) == len(rec["curves"]["travel_m"]) > 10
     assert len(rec["curves"]["steering_ratio_vs_phi_h"]) == len(rec["curves"]["phi_h_deg"]) > 20
 
@@ -325,7 +526,8 @@ def test_bad_steering_input_is_one_line(capsys):
     for argv in (
         ["steering", "--set", "kp_caster=5 kg"],
         ["steering", "--set", "no_such_point=1"],
-        ["steering", "--phi-max", "120"],
+        ["steering", "--steer-lock", "120"],
+        ["steering", "--set", "steer_lock=-5 deg"],
         ["steering", "--set", "d2=0.2"],  # a suspension value the linkage does not use
     ):
         assert main(argv) == 2, argv
@@ -333,16 +535,56 @@ def test_bad_steering_input_is_one_line(capsys):
         assert len(err.splitlines()) == 1 and "Traceback" not in err, argv
 
 
-def test_optimizer_reduces_peak_bump_steer_at_the_same_ratio():
-    geom = st.load_geometry("sport", layout="four-rod")
-    opt = st.optimize_bump_steer(geom)
-    assert opt.success
+@pytest.fixture(scope="module")
+def optimum():
+    return st.optimize_bump_steer(st.load_geometry("sport"))
+
+
+def test_optimizer_minimizes_the_peak_over_the_whole_steer_range(optimum):
+    opt = optimum
+    assert opt.layout == "parallelogram" and opt.success
     assert opt.improvement > 5.0
-    assert opt.ratio == pytest.approx(opt.ratio_target, rel=1.01e-4)  # the default band
-    assert opt.iterations < 60  # a degenerate (zero-gradient) ratio equality took hundreds
+    assert opt.ratio == pytest.approx(opt.ratio_target, rel=1.01e-4)  # the default tolerance
     assert opt.stationarity < 1e-6 and opt.primal_infeasibility < 1e-6
     for k, (lo, hi) in opt.boxes.items():
         assert lo - 1e-12 <= opt.design[k] <= hi + 1e-12
+    # the peak stated is that of the full analysis grid, over travel x steer
+    res = st.analyse(st.load_geometry("sport").with_values(**opt.design))
+    assert opt.peak == pytest.approx(res.bump_steer_peak()[0], rel=1e-12)
+    # an optimum over the whole steer range: no larger at full lock than straight ahead
+    assert opt.peak <= 1.05 * opt.peak_straight
+    assert opt.mobility == 2 and res.record()["rod_length_mismatch_max_m"] == 0.0
+    assert math.degrees(opt.caster_range) <= 0.5 and opt.trail_range <= 0.005
+    # the band is imposed on the NLP's samples; between them the full grid leaves it by little
+    lo, hi = opt.ratio_range
+    assert (1 - opt.ratio_band - 0.01) * opt.ratio_target <= lo <= hi
+    assert hi <= (1 + opt.ratio_band + 0.01) * opt.ratio_target
+    assert min(res.record()["transmission_min_deg"].values()) >= st.MIN_TRANSMISSION_DEG - 1e-6
+
+
+def test_optimizer_says_where_it_sits_on_the_box_and_what_a_larger_box_gives(optimum):
+    opt = optimum
+    rec = opt.record()
+    boxed = [a for a in rec["active_bounds"] if a["kind"] == "box"]
+    for a in boxed:  # an active box bound is at the bound
+        lo, hi = opt.boxes[a["name"]]
+        assert opt.design[a["name"]] == pytest.approx(lo if a["side"] == "lower" else hi, abs=1e-6)
+    free = [k for k in opt.design if k not in {a["name"] for a in boxed}]
+    for k in free:  # the others are inside
+        lo, hi = opt.boxes[k]
+        assert lo + 1e-7 < opt.design[k] < hi - 1e-7
+    if boxed:
+        lb = rec["larger_box"]
+        assert lb["box_m"] == pytest.approx(2 * opt.box)
+        assert lb["bump_steer_peak_deg_per_10mm"] <= rec["bump_steer_peak_deg_per_10mm"] + 1e-9
+        assert "packaging box" in opt.summary()
+
+
+def test_optimizer_refuses_what_no_placement_of_points_can_give():
+    with pytest.raises(ParameterError, match="locks .*mobility 0"):
+        st.optimize_bump_steer(st.load_geometry("sport", layout="four-rod"))
+    with pytest.raises(ParameterError, match="caster follows the arm"):
+        st.optimize_bump_steer(st.load_geometry("sport", layout="relay-rod"))
 
 
 def _planted(peak0=3.0, peak1=0.3, at_edge=("b_z",), m0=40.0, m1=10.0, ratio_spread=0.0):

@@ -1,4 +1,4 @@
-"""Hub-centre steering linkage (thesis §6): exact closure, ratios, bump steer, trail, caster, optimization."""
+"""Hub-centre steering linkage (thesis §6): exact closure, mobility, bump steer, trail, caster, optimum."""
 
 from __future__ import annotations
 
@@ -26,15 +26,32 @@ __all__ = [
     "optimize_bump_steer",
     "BumpSteerOptimum",
     "FREE_POINTS",
+    "STEER_LOCK_DEFAULT_DEG",
+    "MIN_TRANSMISSION_DEG",
     "plot_linkage",
     "plot_curves",
+    "plot_travel_curves",
 ]
 
-LAYOUTS = ("four-rod", "single-rod")
+LAYOUTS = ("four-rod", "single-rod", "relay-rod", "slider-pair", "parallelogram")
 SHARED = ("l1", "alpha1", "rho1")  # from the suspension parameter set
 DEG_RAD = math.pi / 180.0
-LOCK_DEG = 5.0  # transmission angle below which a position counts as locking
 CLOSURE_TOL = 1e-12  # m
+#: Steering lock at the wheel where a [steering] table gives none: the Bimota Tesi 3D's.
+STEER_LOCK_DEFAULT_DEG = 23.0
+STEER_LOCK_SOURCE = (
+    "Bimota Tesi 3D: steering lock 23 deg, up from the Tesi 2D's 18 deg (M. McVeigh, Bimota Tesi "
+    "3D E track test, motoDNA, 2014); hub-centre machines steer about 18-23 deg"
+)
+#: Smallest transmission angle (between a rod and the path of the joint it drives, 90 deg at
+#: best) admitted anywhere over travel x steer; a steer lock that needs less is refused. The
+#: rod force per unit of steering torque grows as 1/sin(mu): 2.9 times its least at 20 deg, and
+#: the linkage nears its toggle. Continuously running linkages are laid out for about 40 deg
+#: (Norton, Design of Machinery, §4.10); a steering linkage reaches its extreme only at full
+#: lock in a corner of the travel, so 20 deg is taken (estimate).
+MIN_TRANSMISSION_DEG = 20.0
+#: Relative singular-value threshold for the rank of the constraint Jacobian.
+RANK_TOL = 1e-9
 
 
 class AssemblyError(IcsusError):
@@ -129,7 +146,8 @@ def load_geometry(
     overrides : list of str or dict
         ``["kp_caster=25 deg", "l1=0.5 m"]``: steering or shared suspension names.
     layout : str, optional
-        ``four-rod`` or ``single-rod``; default the table's ``layout`` entry.
+        One of :data:`LAYOUTS`; default the table's ``layout`` entry. ``steer_lock`` (the wheel's
+        lock each side at static ride height) defaults to :data:`STEER_LOCK_DEFAULT_DEG`.
     suspension : mapping, optional
         A parameter set whose ``l1``, ``alpha1``, ``rho1`` replace those of ``params`` (the
         report passes its own set and takes the linkage points from ``params``).
@@ -142,7 +160,7 @@ def load_geometry(
     from .params import is_file_spec, load_params
 
     table, srcs, label = _read_table(params)
-    lay = layout or str(table.pop("layout", "four-rod"))
+    lay = layout or str(table.pop("layout", "parallelogram"))
     table.pop("layout", None)
     mod = _module(lay)
     known = {**mod.SYMBOLS}
@@ -189,12 +207,20 @@ def load_geometry(
     for k in SHARED:
         values[k] = float(ps[k])
         sources[k] = getattr(ps, "sources", {}).get(k, "unspecified")
+    if "steer_lock" not in values:
+        values["steer_lock"] = math.radians(STEER_LOCK_DEFAULT_DEG)
+        sources["steer_lock"] = "default: " + STEER_LOCK_SOURCE
     missing = [n for n in (*mod.PARAMETER_NAMES, *mod.RANGE_NAMES) if n not in values]
     if missing:
         raise ParameterError(f"{label} [steering]: missing {', '.join(missing)} for layout {lay}")
     if values["l1"] <= 0 or values["rho1"] <= 0:
         raise ParameterError("l1 and rho1 must be > 0")
-    for n in mod.RANGE_NAMES:
+    if not 0 < values["steer_lock"] < math.pi / 2:
+        raise ParameterError(
+            f"{label} [steering]: steer_lock = {math.degrees(values['steer_lock']):g} deg must be "
+            "between 0 and 90 deg"
+        )
+    for n in ("travel_bump", "travel_droop"):
         if values[n] < 0:
             raise ParameterError(f"{label} [steering]: {n} = {values[n]:g} m must be >= 0")
     return SteeringGeometry(lay, values, sources)
@@ -221,6 +247,10 @@ class Linkage:
         self._ratios = self.mod.ratios()
         self._points = self.mod.points()
         self.nq = len(self.mod.Q_NAMES)
+        self.idelta = list(self.mod.Q_NAMES).index("delta")
+        q, u, p = ca.SX.sym("q", self.nq), ca.SX.sym("u", 2), ca.SX.sym("p", len(self.p))
+        c = self.mod.constraints()(q, u, p)
+        self._jacobian = ca.Function("J", [q, u, p], [ca.jacobian(c, ca.vertcat(u, q))])
 
     def a1_of_travel(self, s: float) -> float:
         """Swingarm angle at wheel travel ``s`` (m, bump positive)."""
@@ -238,6 +268,11 @@ class Linkage:
         res = float(np.max(np.abs(np.array(self._closure(q, u, self.p)))))
         return q, res
 
+    def residuals(self, q: np.ndarray, phi: float, s: float) -> np.ndarray:
+        """Closure residual of each rod in CLOSED_RODS order, m."""
+        u = np.array([phi, self.a1_of_travel(s)])
+        return np.array(self._closure(q, u, self.p)).ravel()
+
     def evaluate(self, q: np.ndarray, phi: float, s: float) -> dict[str, float]:
         u = np.array([phi, self.a1_of_travel(s)])
         out = np.array(self._outputs(q, u, self.p)).ravel()
@@ -245,6 +280,16 @@ class Linkage:
         d = dict(zip(self.mod.OUTPUT_NAMES, out.tolist(), strict=False))
         d.update(zip(self.mod.RATIO_NAMES, lin.tolist(), strict=False))
         return d
+
+    def mobility(self, q: np.ndarray, phi: float, s: float) -> tuple[int, np.ndarray]:
+        """Degrees of freedom at (q, phi, s): coordinates (phi_h, a1, q) minus the rank of the
+        Jacobian of every rigid rod's constraint (CONSTRAINT_RODS, a pair's second rod too), and
+        the Jacobian's singular values (m per rad or per m)."""
+        u = np.array([phi, self.a1_of_travel(s)])
+        J = np.array(self._jacobian(q, u, self.p))
+        sv = np.linalg.svd(J, compute_uv=False)
+        rank = int(np.sum(sv > RANK_TOL * max(float(sv.max()), 1e-300)))
+        return J.shape[1] - rank, sv
 
     def points(self, q: np.ndarray, phi: float, s: float) -> dict[str, np.ndarray]:
         u = np.array([phi, self.a1_of_travel(s)])
@@ -258,49 +303,164 @@ class Linkage:
     def transmission_names(self) -> list[str]:
         return [n for n in self.mod.OUTPUT_NAMES if n.startswith("transmission[")]
 
+    def mismatch_names(self) -> list[str]:
+        return [n for n in self.mod.OUTPUT_NAMES if n.startswith("mismatch[")]
+
+
+def _deg10(rad_per_m: float) -> float:
+    """rad per m of travel -> deg per 10 mm."""
+    return math.degrees(rad_per_m) * 0.01
+
 
 @dataclass
 class SteeringResult:
     """Curves over handlebar angle and travel, and the static straight-ahead values."""
 
     layout: str
-    phi: np.ndarray  # rad
+    phi: np.ndarray  # rad, from the right handlebar stop through 0 to the left one
     travel: np.ndarray  # m
     grids: dict[str, np.ndarray]  # name -> (n_travel, n_phi)
     static: dict[str, float]
     taylor: dict[str, float]
     residual: float
-    locking: list[dict] = field(default_factory=list)
+    steer_lock: float  # rad, the wheel's lock each side at static ride height
+    gruebler: int
+    mobility_static: int
     geometry: SteeringGeometry | None = None
+    locking: list[dict] = field(default_factory=list)  # kept for old records: always empty
+
+    # ---- what a designer reads off the grids
+
+    @property
+    def i0(self) -> int:
+        return int(np.argmin(np.abs(self.travel)))
+
+    @property
+    def j0(self) -> int:
+        return int(np.argmin(np.abs(self.phi)))
+
+    @property
+    def mobility(self) -> int:
+        """Fewest degrees of freedom at static and over the grid (2: steers and rides)."""
+        return int(min(self.mobility_static, np.min(self.grids["mobility"])))
+
+    def mismatch_max(self) -> dict[str, float]:
+        """Largest |length change| each unclosed (over-constraining) rod would need, m."""
+        return {
+            k[len("mismatch[") : -1]: float(np.max(np.abs(v)))
+            for k, v in self.grids.items()
+            if k.startswith("mismatch[")
+        }
+
+    def lock_up(self) -> dict | None:
+        """Where a layout with mobility below 2 fights itself: the rod and its mismatch."""
+        if self.mobility >= 2:
+            return None
+        worst = {"rod": None, "rod_length_mismatch_m": 0.0, "phi_h_deg": 0.0, "travel_mm": 0.0}
+        for k, v in self.grids.items():
+            if k.startswith("mismatch["):
+                i, j = np.unravel_index(int(np.argmax(np.abs(v))), v.shape)
+                if abs(v[i, j]) >= abs(worst["rod_length_mismatch_m"]):
+                    worst = {
+                        "rod": k[len("mismatch[") : -1],
+                        "rod_length_mismatch_m": float(v[i, j]),
+                        "phi_h_deg": math.degrees(float(self.phi[j])),
+                        "travel_mm": float(self.travel[i]) * 1e3,
+                    }
+        return {
+            "mobility": self.mobility,
+            "gruebler": self.gruebler,
+            **worst,
+            "note": "with rigid rods the linkage cannot both steer and ride: the loop is closed "
+            "on each stage's first rod and the named rod would have to change length",
+        }
+
+    def bump_steer_peak(self, straight_ahead: bool = False) -> tuple[float, int, int]:
+        """Peak |d delta / d travel| (rad/m) over the grid (or straight ahead) and where."""
+        b = np.abs(self.grids["bump_steer"])
+        if straight_ahead:
+            i = int(np.nanargmax(b[:, self.j0]))
+            return float(b[i, self.j0]), i, self.j0
+        i, j = np.unravel_index(int(np.nanargmax(b)), b.shape)
+        return float(b[i, j]), int(i), int(j)
+
+    def range_over_travel(self, name: str) -> float:
+        """max - min of a grid quantity over the travel, straight ahead."""
+        col = self.grids[name][:, self.j0]
+        return float(np.max(col) - np.min(col))
+
+    def peak_bump_steer_deg_per_10mm(self) -> float:
+        """Peak |bump steer| over the whole travel x steer grid, deg per 10 mm."""
+        return _deg10(self.bump_steer_peak()[0])
 
     def record(self) -> dict:
         """The JSON record (SI except the names ending in _deg and _deg_per_10mm)."""
-        i0 = int(np.argmin(np.abs(self.travel)))
-        j0 = int(np.argmin(np.abs(self.phi)))
+        i0, j0 = self.i0, self.j0
 
         def clean(a):
             return [None if not np.isfinite(v) else float(v) for v in np.ravel(a)]
 
         g = self.grids
+        peak, ip, jp = self.bump_steer_peak()
+        peak0, _, _ = self.bump_steer_peak(straight_ahead=True)
+        mism = self.mismatch_max()
+        mob = g["mobility"]
+        trans = {
+            k[len("transmission[") : -1]: math.degrees(float(np.min(v)))
+            for k, v in g.items()
+            if k.startswith("transmission[")
+        }
         return {
             "layout": self.layout,
             "loop_closure_residual": self.residual,
+            "mobility": self.mobility,
+            "mobility_static": self.mobility_static,
+            "mobility_grid": [int(np.min(mob)), int(np.max(mob))],
+            "gruebler": self.gruebler,
+            "rod_length_mismatch_max_m": max(mism.values(), default=0.0),
+            "rod_length_mismatch_m": mism,
+            "lock_up": self.lock_up(),
+            "steer_lock_deg": math.degrees(self.steer_lock),
+            "handlebar_lock_deg": [
+                math.degrees(float(self.phi[0])),
+                math.degrees(float(self.phi[-1])),
+            ],
             "steering_ratio": self.static["steering_ratio"],
-            "bump_steer_deg_per_10mm": math.degrees(self.static["bump_steer"]) * 0.01,
+            "steering_ratio_range": [
+                float(np.min(g["steering_ratio"])),
+                float(np.max(g["steering_ratio"])),
+            ],
+            "bump_steer_deg_per_10mm": _deg10(self.static["bump_steer"]),
+            "bump_steer_peak_deg_per_10mm": _deg10(peak),
+            "bump_steer_peak_at": {
+                "phi_h_deg": math.degrees(float(self.phi[jp])),
+                "delta_deg": math.degrees(float(g["delta"][ip, jp])),
+                "travel_mm": float(self.travel[ip]) * 1e3,
+            },
+            "bump_steer_peak_straight_ahead_deg_per_10mm": _deg10(peak0),
             "trail_m": self.static["trail"],
             "caster_deg": math.degrees(self.static["caster"]),
-            "peak_bump_steer_deg_per_10mm": self.peak_bump_steer_deg_per_10mm(),
+            "caster_range_deg": math.degrees(self.range_over_travel("caster")),
+            "trail_range_m": self.range_over_travel("trail"),
+            "caster_range_grid_deg": math.degrees(float(np.ptp(g["caster"]))),
+            "trail_range_grid_m": float(np.ptp(g["trail"])),
+            "transmission_min_deg": trans,
             "tie_rod_force_N_per_Nm": {
                 k[len("force[") : -1]: v for k, v in self.static.items() if k.startswith("force[")
             },
             "taylor": self.taylor,
-            "locking": self.locking,
             "curves": {
                 "travel_m": clean(self.travel),
                 "phi_h_deg": clean(np.degrees(self.phi)),
                 "delta_vs_travel_deg": clean(np.degrees(g["delta"][:, j0])),
                 "bump_steer_vs_travel_deg_per_10mm": clean(
                     np.degrees(g["bump_steer"][:, j0]) * 0.01
+                ),
+                "bump_steer_at_right_lock_vs_travel_deg_per_10mm": clean(
+                    np.degrees(g["bump_steer"][:, 0]) * 0.01
+                ),
+                "bump_steer_at_left_lock_vs_travel_deg_per_10mm": clean(
+                    np.degrees(g["bump_steer"][:, -1]) * 0.01
                 ),
                 "trail_vs_travel_m": clean(g["trail"][:, j0]),
                 "caster_vs_travel_deg": clean(np.degrees(g["caster"][:, j0])),
@@ -312,15 +472,12 @@ class SteeringResult:
             "sources": self.geometry.sources if self.geometry else {},
         }
 
-    def peak_bump_steer_deg_per_10mm(self) -> float:
-        j0 = int(np.argmin(np.abs(self.phi)))
-        return float(np.nanmax(np.abs(np.degrees(self.grids["bump_steer"][:, j0])))) * 0.01
-
     def to_xarray(self):
         import xarray as xr
 
         mod = _module(self.layout)
-        units = {**dict(mod.OUTPUT_UNITS), "psi": "rad"}
+        units = {**dict(mod.OUTPUT_UNITS), "psi": "rad", "theta_c": "rad", "s1": "m", "s2": "m"}
+        units["mobility"] = "1"
         data = {}
         for k, v in self.grids.items():
             if k == "travel":  # the coordinate itself
@@ -352,51 +509,137 @@ class SteeringResult:
             attrs={
                 "title": f"icsus steering linkage {self.layout}",
                 "loop_closure_residual_m": self.residual,
+                "steer_lock_rad": self.steer_lock,
+                "mobility": self.mobility,
+                "mobility_static": self.mobility_static,
+                "gruebler": self.gruebler,
             },
         )
         return ds
 
 
+def _march(lk: Linkage, s: float, q: np.ndarray, phi_a: float, phi_b: float, substeps: int = 1):
+    """Continue the closed loop from (phi_a, q) to phi_b at travel s in ``substeps`` steps.
+
+    Returns (q, residual) at phi_b, or (None, phi reached) when a step leaves the assembly
+    (Newton fails, the residual stays above 1e-9, or the body angles jump to another branch).
+    """
+    jump = 3.0 * abs(phi_b - phi_a) / substeps + 0.05
+    reached = phi_a
+    res = 0.0
+    for k in range(1, substeps + 1):
+        phi = phi_a + (phi_b - phi_a) * k / substeps
+        qn, res = lk.solve(phi, s, q)
+        if not np.all(np.isfinite(qn)) or res > 1e-9 or np.max(np.abs(qn - q)) > jump:
+            return None, reached
+        q, reached = qn, phi
+    return q, res
+
+
+def _close(lk: Linkage, s: float, q: np.ndarray, phi_a: float, phi_b: float):
+    """:func:`_march` in one step, refined to 8 and then 64 steps where a step fails."""
+    for n in (1, 8, 64):
+        qn, r = _march(lk, s, q, phi_a, phi_b, n)
+        if qn is not None:
+            return qn, r
+    return None, r
+
+
+def _handlebar_lock(lk: Linkage, lock: float) -> tuple[float, float]:
+    """Handlebar angles (rad) at which the wheel reaches -lock and +lock at static ride height."""
+    step = 0.5 * DEG_RAD
+    out = []
+    for sign in (-1.0, 1.0):
+        q, phi = np.zeros(lk.nq), 0.0
+        while True:
+            qn, r = _close(lk, 0.0, q, phi, phi + sign * step)
+            if qn is None:
+                _refuse_lock(lock, sign, phi, q[lk.idelta])
+            if sign * qn[lk.idelta] >= lock:
+                break
+            q, phi = qn, phi + sign * step
+            if abs(phi) > math.radians(89.0):
+                _refuse_lock(lock, sign, phi, q[lk.idelta])
+        a, b, qa = phi, phi + sign * step, q  # the wheel passes the lock between a and b
+        for _ in range(60):  # bisection on delta(phi) - lock, each solve continued from qa
+            mid = 0.5 * (a + b)
+            qm, _ = _close(lk, 0.0, qa, a, mid)
+            if sign * qm[lk.idelta] >= lock:
+                b = mid
+            else:
+                a, qa = mid, qm
+            if abs(b - a) < 1e-15:
+                break
+        out.append(b if abs(b - a) < 1e-13 else 0.5 * (a + b))
+    return out[0], out[1]
+
+
+def _refuse_lock(lock: float, sign: float, phi: float, delta: float) -> None:
+    raise AssemblyError(
+        f"steer_lock {math.degrees(lock):g} deg: the linkage cannot turn the wheel that far "
+        f"{'left' if sign > 0 else 'right'} at static ride height: the loop stops closing at "
+        f"handlebar {math.degrees(phi):+.1f} deg (wheel {math.degrees(delta):+.1f} deg)"
+    )
+
+
 def analyse(
     geom: SteeringGeometry,
     *,
-    phi_max: float = math.radians(30.0),
     n_phi: int = 25,
     n_travel: int = 21,
+    steer_lock: float | None = None,
 ) -> SteeringResult:
-    """Solve the loop over the workspace (travel range x +-phi_max) by Newton with continuation.
+    """Solve the loop over the workspace, travel range x the steer range, by Newton with continuation.
+
+    The steer range runs between the handlebar stops, where the wheel stands at -+ ``steer_lock``
+    (rad; default the geometry's) at static ride height; the grid has ``n_phi`` handlebar angles
+    (half each side of straight ahead, both stops included) and ``n_travel`` travel positions
+    (static included). At every position the mobility is the number of coordinates minus the
+    rank of the Jacobian of every rod's constraint.
 
     Raises
     ------
     AssemblyError
         A rod cannot close the loop at some position: the message names the rod, the position and
-        the handlebar range where it closes at that travel.
+        the handlebar range where it closes at that travel. A steer lock the linkage cannot reach,
+        or one at which a transmission angle falls below :data:`MIN_TRANSMISSION_DEG`.
     """
     lk = Linkage(geom)
     v = geom.values
+    lock = float(v["steer_lock"] if steer_lock is None else steer_lock)
+    if not (math.isfinite(lock) and 0 < lock < math.pi / 2):
+        raise ParameterError(f"steer_lock {math.degrees(lock):g} deg: must be between 0 and 90 deg")
+    if n_phi < 3 or n_travel < 1:
+        raise ParameterError("the grid needs n_phi >= 3 and n_travel >= 1")
+    phi_r, phi_l = _handlebar_lock(lk, lock)
+    m = max(1, n_phi // 2)
+    phi = np.r_[np.linspace(phi_r, 0.0, m + 1)[:-1], np.linspace(0.0, phi_l, m + 1)]
     travel = np.linspace(-v["travel_droop"], v["travel_bump"], n_travel)
     if not np.any(travel == 0.0):
         travel = np.sort(np.r_[travel, 0.0])
-    phi = np.linspace(-phi_max, phi_max, n_phi)
-    if not np.any(phi == 0.0):
-        phi = np.sort(np.r_[phi, 0.0])
-    i0, j0 = int(np.flatnonzero(travel == 0.0)[0]), int(np.flatnonzero(phi == 0.0)[0])
+    i0, j0 = int(np.flatnonzero(travel == 0.0)[0]), m
     names = [*dict.fromkeys([*lk.mod.Q_NAMES, *lk.mod.OUTPUT_NAMES, *lk.mod.RATIO_NAMES])]
     grids = {n: np.full((len(travel), len(phi)), np.nan) for n in names}
+    grids["mobility"] = np.zeros((len(travel), len(phi)), dtype=int)
     worst = 0.0
-    jump = 3.0 * float(np.max(np.diff(phi))) + 0.2  # rad: a larger step means another branch
-    qcol = {}
+    qcol: dict[int, np.ndarray] = {}
     order_t = [*range(i0, len(travel)), *range(i0 - 1, -1, -1)]
     for i in order_t:
         prev_i = i - 1 if i > i0 else i + 1
-        q_start = qcol.get(prev_i, np.zeros(lk.nq))
+        if i == i0:
+            q_start, r = lk.solve(0.0, 0.0, np.zeros(lk.nq))
+        else:  # straight ahead, continued in travel from the neighbouring row
+            q_start = _close_travel(lk, qcol[prev_i], travel[prev_i], travel[i])
         for js in (range(j0, len(phi)), range(j0, -1, -1)):
-            q = q_start
+            q, phi_prev = q_start, 0.0
             for j in js:
-                qn, res = lk.solve(phi[j], travel[i], q)
-                if not np.all(np.isfinite(qn)) or res > 1e-9 or np.max(np.abs(qn - q)) > jump:
-                    _refuse(lk, phi[j], travel[i], q, float(np.max(np.abs(phi))))
-                q = qn
+                if j == j0:
+                    qn, res = q_start, float(np.max(np.abs(lk.residuals(q_start, 0.0, travel[i]))))
+                else:
+                    qn, res = _close(lk, travel[i], q, phi_prev, phi[j])
+                if qn is None:
+                    _refuse(lk, phi[j], travel[i], q, phi_prev)
+                q, phi_prev = qn, phi[j]
                 worst = max(worst, res)
                 if j == j0:
                     qcol[i] = qn
@@ -404,8 +647,11 @@ def analyse(
                     grids[k][i, j] = val
                 for k, val in zip(lk.mod.Q_NAMES, qn, strict=False):
                     grids[k][i, j] = val
-    locking = _locking(lk, grids, phi, travel)
+                grids["mobility"][i, j] = lk.mobility(qn, phi[j], travel[i])[0]
+    _check_transmission(lk, grids, phi, travel, lock)
     static = {k: float(grids[k][i0, j0]) for k in names}
+    # the mobility at static, from the static configuration itself (exact symmetry there)
+    mob0 = lk.mobility(np.zeros(lk.nq), 0.0, 0.0)[0]
     return SteeringResult(
         layout=geom.layout,
         phi=phi,
@@ -414,67 +660,127 @@ def analyse(
         static=static,
         taylor=lk.taylor(),
         residual=worst,
-        locking=locking,
+        steer_lock=lock,
+        gruebler=int(lk.mod.GRUEBLER),
+        mobility_static=int(mob0),
         geometry=geom,
     )
 
 
-def _refuse(lk: Linkage, phi: float, s: float, q_last: np.ndarray, reach: float) -> None:
-    """Raise the one-line AssemblyError for handlebar ``phi``, travel ``s``."""
-    # which rod: the one with the largest residual where Newton, started from the last closed
-    # position, gave up
+def _close_travel(lk: Linkage, q: np.ndarray, s_a: float, s_b: float) -> np.ndarray:
+    """Straight ahead, continue the closed loop in travel from s_a to s_b (refined on failure)."""
+    for n in (1, 8, 64):
+        qq, ok = q, True
+        for k in range(1, n + 1):
+            s = s_a + (s_b - s_a) * k / n
+            qn, res = lk.solve(0.0, s, qq)
+            if not np.all(np.isfinite(qn)) or res > 1e-9 or np.max(np.abs(qn - qq)) > 0.2:
+                ok = False
+                break
+            qq = qn
+        if ok:
+            return qq
+    _refuse_travel(lk, s_a, s_b, q)
+    raise AssertionError("unreachable")
+
+
+def _worst_rod(lk: Linkage, phi: float, s: float, q_last: np.ndarray) -> str:
+    """The rod with the largest residual where Newton, started from ``q_last``, gave up."""
     qn, _ = lk.solve(phi, s, q_last)
-    u = np.array([phi, lk.a1_of_travel(s)])
-    r = np.abs(np.array(lk._closure(qn, u, lk.p)).ravel())
-    rod = lk.mod.RODS[int(np.argmax(np.where(np.isfinite(r), r, np.inf)))][0]
-    lo, hi = _closing_range(lk, s, reach)
-    if lo is None:
-        held = "it does not close anywhere at this travel"
-    else:
-        held = f"at this travel it closes for handlebar {math.degrees(lo):+.1f}..{math.degrees(hi):+.1f} deg"
+    r = np.abs(lk.residuals(qn, phi, s))
+    if not np.any(np.isfinite(r)):
+        r = np.abs(lk.residuals(q_last, phi, s))
+    return lk.mod.CLOSED_RODS[int(np.nanargmax(np.where(np.isfinite(r), r, -1.0)))][0]
+
+
+def _refuse(lk: Linkage, phi: float, s: float, q_last: np.ndarray, phi_last: float) -> None:
+    """Raise the one-line AssemblyError for handlebar ``phi``, travel ``s``.
+
+    The range named is the handlebar range, on the same side of straight ahead, over which the
+    loop closes at this travel (fine continuation from straight ahead): it ends short of ``phi``.
+    """
+    rod = _worst_rod(lk, phi, s, q_last)
+    lo, hi = _closing_range(lk, s, phi)
+    held = f"at this travel it closes for handlebar {math.degrees(lo):+.2f}..{math.degrees(hi):+.2f} deg"
     raise AssemblyError(
         f"steering rod {rod!r} cannot close the loop at handlebar {math.degrees(phi):+.1f} deg, "
         f"travel {s * 1e3:+.1f} mm (rod too short or too long there); {held}"
     )
 
 
-def _closing_range(lk: Linkage, s: float, reach: float, step: float = 0.25 * DEG_RAD):
-    """Handlebar angles (rad) from straight ahead out to where the loop stops closing, at travel s."""
+def _refuse_travel(lk: Linkage, s_a: float, s_b: float, q: np.ndarray) -> None:
+    rod = _worst_rod(lk, 0.0, s_b, q)
+    lo, hi = s_a, s_a  # the travel range that closes straight ahead, continued from static
+    for sign in (-1.0, 1.0):
+        qq, s = np.zeros(lk.nq), 0.0
+        while True:
+            sn = s + sign * 0.5e-3
+            qn, res = lk.solve(0.0, sn, qq)
+            if not np.all(np.isfinite(qn)) or res > 1e-9 or np.max(np.abs(qn - qq)) > 0.2:
+                break
+            qq, s = qn, sn
+            if (sign > 0 and s >= s_b) or (sign < 0 and s <= s_b) or abs(s) > 1.0:
+                break
+        lo, hi = (s, hi) if sign < 0 else (lo, s)
+    raise AssemblyError(
+        f"steering rod {rod!r} cannot close the loop straight ahead at travel {s_b * 1e3:+.1f} mm "
+        f"(rod too short or too long there); straight ahead it closes for travel "
+        f"{lo * 1e3:+.1f}..{hi * 1e3:+.1f} mm"
+    )
+
+
+def _closing_range(lk: Linkage, s: float, phi_fail: float, step: float = 0.05 * DEG_RAD):
+    """The handlebar range (rad) about straight ahead where the loop closes at travel s.
+
+    Continued from straight ahead in fine steps on each side; on the side of ``phi_fail`` the
+    range ends at the last closed angle before ``phi_fail``, so it never contains it.
+    """
     q0, r0 = lk.solve(0.0, s, np.zeros(lk.nq))
     if not (np.all(np.isfinite(q0)) and r0 < 1e-9):
-        return None, None
+        return 0.0, 0.0
     ends = []
-    for sign in (1.0, -1.0):
+    for sign in (-1.0, 1.0):
         q, last = q0, 0.0
-        for k in range(1, int(round(reach / step)) + 1):
-            qn, r = lk.solve(sign * k * step, s, q)
-            if not np.all(np.isfinite(qn)) or r > 1e-9 or np.max(np.abs(qn - q)) > 10 * step + 0.05:
+        limit = abs(phi_fail) if sign * phi_fail > 0 else math.radians(89.0)
+        while abs(last) + step < limit:
+            qn, _ = _march(lk, s, q, last, last + sign * step, 1)
+            if qn is None:
                 break
-            q, last = qn, sign * k * step
+            q, last = qn, last + sign * step
         ends.append(last)
-    return min(ends), max(ends)
+    return ends[0], ends[1]
 
 
-def _locking(lk: Linkage, grids, phi, travel) -> list[dict]:
-    """Positions where a transmission angle is below LOCK_DEG; their ratios are masked (NaN)."""
-    out = []
-    mask = np.zeros_like(grids["delta"], dtype=bool)
+def _check_transmission(lk: Linkage, grids, phi, travel, lock: float) -> None:
+    """Refuse a steer lock at which a transmission angle falls below MIN_TRANSMISSION_DEG."""
+    j0 = int(np.argmin(np.abs(phi)))
+    i0 = int(np.argmin(np.abs(travel)))
+    worst = None
     for name in lk.transmission_names():
         mu = np.degrees(grids[name])
-        bad = mu < LOCK_DEG
-        for i, j in zip(*np.nonzero(bad), strict=False):
-            out.append(
-                {
-                    "rod": name[len("transmission[") : -1],
-                    "phi_h_deg": float(math.degrees(phi[j])),
-                    "travel_mm": float(travel[i] * 1e3),
-                    "transmission_deg": float(mu[i, j]),
-                }
-            )
-        mask |= bad
-    for k in lk.mod.RATIO_NAMES:
-        grids[k][mask] = np.nan
-    return out
+        if np.min(mu) < MIN_TRANSMISSION_DEG:
+            i, j = np.unravel_index(int(np.argmin(mu)), mu.shape)
+            if worst is None or mu[i, j] < worst[1]:
+                worst = (name[len("transmission[") : -1], float(mu[i, j]), i, j)
+    if worst is None:
+        return
+    # the largest admissible lock: on each side, the first handlebar angle (from straight
+    # ahead) at which some row falls below the limit, read as the wheel angle at static travel
+    ok_lock = math.inf
+    for js in (range(j0, len(phi)), range(j0, -1, -1)):
+        for j in js:
+            mu = min(float(np.min(np.degrees(grids[n][:, j]))) for n in lk.transmission_names())
+            if mu < MIN_TRANSMISSION_DEG:
+                prev = j - 1 if j > j0 else j + 1
+                ok_lock = min(ok_lock, abs(float(grids["delta"][i0, prev])))
+                break
+    rod, mu, i, j = worst
+    raise AssemblyError(
+        f"steer_lock {math.degrees(lock):g} deg is beyond the transmission-angle limit: rod "
+        f"{rod!r} meets its arm at {mu:.1f} deg at handlebar {math.degrees(phi[j]):+.1f} deg, travel "
+        f"{travel[i] * 1e3:+.1f} mm (limit {MIN_TRANSMISSION_DEG:g} deg); this linkage keeps "
+        f"every transmission angle above the limit up to a lock of about {math.degrees(ok_lock):.1f} deg"
+    )
 
 
 # ---------------------------------------------------------------- optimization
@@ -482,39 +788,76 @@ def _locking(lk: Linkage, grids, phi, travel) -> list[dict]:
 
 @dataclass
 class BumpSteerOptimum:
-    """IPOPT's answer for the bump-steer problem and its first-order (KKT) check."""
+    """IPOPT's answer for the bump-steer problem over travel x steer, and its first-order check.
 
+    Peaks are |d delta / d travel| in rad per m over the analysis grid of :func:`analyse`
+    (default size), which is finer than the NLP's samples.
+    """
+
+    layout: str
     design: dict[str, float]
     start: dict[str, float]
     boxes: dict[str, tuple[float, float]]
-    peak_start: float  # rad per m, peak |d delta/d s| over PEAK_SAMPLES travel samples
+    box: float
+    peak_start: float
+    peak_start_straight: float
     peak: float
+    peak_straight: float
     ratio_target: float
     ratio: float
     ratio_tol: float
+    ratio_band: float
+    ratio_range: tuple[float, float]
+    caster_bound: float  # rad
+    trail_bound: float  # m
+    caster_range: float  # rad, over the travel straight ahead, at the optimum
+    trail_range: float  # m
+    mobility: int
+    active: list[dict]
+    larger_box: dict | None
     status: str
     success: bool
     iterations: int
     stationarity: float
     complementarity: float
     primal_infeasibility: float
+    result: SteeringResult | None = None  # the optimum analysed on the full grid
 
     @property
     def improvement(self) -> float:
         """Peak bump steer before over after (> 1 is better)."""
         return self.peak_start / self.peak if self.peak > 0 else math.inf
 
+    @property
+    def on_box(self) -> list[str]:
+        """The free coordinates whose packaging-box bound is active."""
+        return [a["name"] for a in self.active if a["kind"] == "box"]
+
     def record(self) -> dict:
         return {
+            "layout": self.layout,
             "design_m": self.design,
             "start_m": self.start,
             "boxes_m": {k: list(v) for k, v in self.boxes.items()},
-            "peak_bump_steer_start_deg_per_10mm": math.degrees(self.peak_start) * 0.01,
-            "peak_bump_steer_deg_per_10mm": math.degrees(self.peak) * 0.01,
+            "box_m": self.box,
+            "bump_steer_peak_start_deg_per_10mm": _deg10(self.peak_start),
+            "bump_steer_peak_start_straight_ahead_deg_per_10mm": _deg10(self.peak_start_straight),
+            "bump_steer_peak_deg_per_10mm": _deg10(self.peak),
+            "bump_steer_peak_straight_ahead_deg_per_10mm": _deg10(self.peak_straight),
             "improvement_factor": self.improvement,
             "steering_ratio_target": self.ratio_target,
             "steering_ratio": self.ratio,
             "steering_ratio_tolerance": self.ratio_tol,
+            "steering_ratio_band": self.ratio_band,
+            "steering_ratio_range": list(self.ratio_range),
+            "caster_bound_deg": math.degrees(self.caster_bound),
+            "trail_bound_m": self.trail_bound,
+            "caster_range_deg": math.degrees(self.caster_range),
+            "trail_range_m": self.trail_range,
+            "mobility": self.mobility,
+            "active_bounds": self.active,
+            "on_box": self.on_box,
+            "larger_box": self.larger_box,
             "ipopt_status": self.status,
             "success": self.success,
             "iterations": self.iterations,
@@ -527,27 +870,75 @@ class BumpSteerOptimum:
 
     def summary(self) -> str:
         lines = [
-            f"IPOPT: {self.status} after {self.iterations} iterations",
-            f"peak bump steer {math.degrees(self.peak) * 0.01:.4g} deg/10 mm "
-            f"(start {math.degrees(self.peak_start) * 0.01:.4g}): improved by a factor {self.improvement:.3g}",
-            f"steering ratio {self.ratio:.4f} (target {self.ratio_target:.4f}, held within "
-            f"{self.ratio_tol:.0e} relative)",
+            f"IPOPT: {self.status} after {self.iterations} iterations (layout {self.layout})",
+            f"peak bump steer over travel x steer {_deg10(self.peak):.4g} deg/10 mm (start "
+            f"{_deg10(self.peak_start):.4g}): improved by a factor {self.improvement:.3g}; "
+            f"straight ahead {_deg10(self.peak_straight):.4g} (start {_deg10(self.peak_start_straight):.4g})",
+            f"steering ratio {self.ratio:.4f} at static (target {self.ratio_target:.4f} within "
+            f"{self.ratio_tol:.0e} relative), {self.ratio_range[0]:.3f}..{self.ratio_range[1]:.3f} "
+            f"over travel x steer (band +-{self.ratio_band:.0%})",
+            f"mobility {self.mobility}; over the travel caster varies by "
+            f"{math.degrees(self.caster_range):.3f} deg (bound {math.degrees(self.caster_bound):g}), "
+            f"trail by {self.trail_range * 1e3:.2f} mm (bound {self.trail_bound * 1e3:g})",
             "design (start -> optimum, box):",
             *(
                 f"  {k} = {self.start[k]:+.4f} -> {v:+.4f} m  [{self.boxes[k][0]:+.3f}, {self.boxes[k][1]:+.3f}]"
                 for k, v in self.design.items()
             ),
-            f"KKT: stationarity {self.stationarity:.2e}, complementarity "
-            f"{self.complementarity:.2e}, primal infeasibility {self.primal_infeasibility:.2e}",
+            "active at the optimum: "
+            + (
+                ", ".join(a["text"] for a in self.active) if self.active else "nothing but the peak"
+            ),
         ]
+        if self.larger_box and "error" in self.larger_box:
+            lines.append(
+                f"the optimum sits on the packaging box ({', '.join(self.on_box)}); in a box of "
+                f"+-{self.larger_box['box_m']:g} m: {self.larger_box['error']}"
+            )
+        elif self.larger_box:
+            lb = self.larger_box
+            lines.append(
+                f"the optimum sits on the packaging box ({', '.join(self.on_box)}): a box of "
+                f"+-{lb['box_m']:g} m gives {lb['bump_steer_peak_deg_per_10mm']:.4g} deg/10 mm "
+                f"({lb['gain']:+.0%})"
+            )
+        lines.append(
+            f"KKT: stationarity {self.stationarity:.2e}, complementarity "
+            f"{self.complementarity:.2e}, primal infeasibility {self.primal_infeasibility:.2e}"
+        )
         return "\n".join(lines)
 
 
-#: What the optimizer moves by default: the handlebar lever's joint in side view (the chassis
-#: end of the first rod, which alone sets the bump steer of both layouts).
-FREE_POINTS = ("b_x", "b_z")
-#: Travel samples (plus static) on which the optimizer's before/after peaks are stated.
-PEAK_SAMPLES = 41
+#: What the optimizer moves by default: the handlebar lever's joint and the hub carrier arm's
+#: joint (the rod ends that set the bump steer of each stage), in three dimensions: in side
+#: view alone the peak over the steer range stays near 1.5 times the straight-ahead one.
+FREE_POINTS = ("b_x", "b_y", "b_z", "f_x", "f_y", "f_z")
+#: Default bounds of the optimum: caster and trail variation over the travel, straight ahead.
+CASTER_BOUND_DEG = 0.5
+TRAIL_BOUND_M = 0.005
+#: Default steering-ratio band over the whole travel x steer grid, relative to the target.
+RATIO_BAND = 0.2
+
+
+def _nlp_sample_function(lk: Linkage, free: list[str]) -> ca.Function:
+    """(q, u, p) -> closure; bump steer; ratio; delta; caster; trail; transmission angles."""
+    mod = lk.mod
+    qx, ux, px = ca.SX.sym("q", lk.nq), ca.SX.sym("u", 2), ca.SX.sym("p", len(lk.p))
+    rat = mod.ratios()(qx, ux, px)
+    out = mod.outputs()(qx, ux, px)
+    on = list(mod.OUTPUT_NAMES)
+    rn = list(mod.RATIO_NAMES)
+    trans = [out[on.index(n)] for n in lk.transmission_names()]
+    expr = ca.vertcat(
+        mod.closure()(qx, ux, px),
+        rat[rn.index("bump_steer")],
+        rat[rn.index("steering_ratio")],
+        qx[lk.idelta],
+        out[on.index("caster")],
+        out[on.index("trail")],
+        *trans,
+    )
+    return ca.Function("sample", [qx, ux, px], [expr])
 
 
 def optimize_bump_steer(
@@ -557,97 +948,282 @@ def optimize_bump_steer(
     box: float = 0.08,
     ratio_target: float | None = None,
     ratio_tol: float = 1e-4,
-    n_travel: int = 9,
-    tol: float = 1e-10,
+    ratio_band: float = RATIO_BAND,
+    caster_bound: float = math.radians(CASTER_BOUND_DEG),
+    trail_bound: float = TRAIL_BOUND_M,
+    n_travel: int = 7,
+    n_phi: int = 9,
+    larger_box: float | None = 2.0,
+    tol: float = 1e-9,
 ) -> BumpSteerOptimum:
-    """Minimize the peak |bump steer| over the travel range with IPOPT (casadi nlpsol).
+    """Minimize the peak |bump steer| over the whole travel x steer range with IPOPT (nlpsol).
 
-    The decision variables are attachment coordinates (default the handlebar arm's joint in side
-    view) inside boxes of +-``box`` m about their start; the steering ratio at static
-    straight-ahead is held within a relative ``ratio_tol`` of ``ratio_target`` (default the
-    start's). The loop closure enters as
-    equality constraints (one set of body angles per travel sample), so every sample is an exactly
-    closed linkage at the optimum; the peak is an epigraph variable.
+    Decision variables: attachment coordinates ``free`` (default :data:`FREE_POINTS`) inside a
+    packaging box of +-``box`` m about their start; at every sample of the NLP's grid
+    (``n_travel`` travel positions x ``n_phi`` handlebar angles between the stops) the body
+    angles, closed by equality constraints; the handlebar stops, placed so that the wheel
+    reaches +-steer_lock at static ride height; an epigraph variable for the peak. Constraints:
+    mobility (the layout must be mobile: an over-constrained one is refused), the steering
+    ratio at static within ``ratio_tol`` of ``ratio_target`` (default the start's) and within
+    +-``ratio_band`` of it over the grid, the caster and trail variation over the travel
+    (straight ahead) within ``caster_bound`` (rad) and ``trail_bound`` (m), every transmission
+    angle above :data:`MIN_TRANSMISSION_DEG`. The figures reported are those of :func:`analyse`
+    on its full grid. When a box bound is active the problem is solved again in a box
+    ``larger_box`` times as large, to say what the box costs.
+
+    Raises
+    ------
+    ParameterError
+        Unknown free coordinates, bad bounds, an over-constrained layout, or a caster or trail
+        bound that the layout cannot meet (its kingpin rides on the swingarm).
+    SimulationError
+        IPOPT fails.
     """
+    for name, val in (("box", box), ("ratio_band", ratio_band), ("trail_bound", trail_bound)):
+        if not (math.isfinite(val) and val > 0):
+            raise ParameterError(f"{name} {val!r}: must be a positive number")
+    if not (math.isfinite(caster_bound) and caster_bound > 0):
+        raise ParameterError(f"caster bound {math.degrees(caster_bound)!r} deg: must be positive")
+    if not (math.isfinite(ratio_tol) and 0 < ratio_tol < 1):
+        raise ParameterError(f"ratio_tol {ratio_tol!r}: must be between 0 and 1")
     lk = Linkage(geom)
-    mod = lk.mod
-    names = list(mod.PARAMETER_NAMES)
+    names = list(lk.mod.PARAMETER_NAMES)
     free = list(free or FREE_POINTS)
     for n in free:
         if n not in names or n in SHARED:
             raise ParameterError(f"--free {n!r}: not a point of layout {geom.layout}")
-    x0 = np.array([geom.values[n] for n in free])
-    lo, hi = x0 - box, x0 + box
-    start = analyse(geom, phi_max=5 * DEG_RAD, n_phi=3, n_travel=n_travel)
-    v = geom.values
-    travel = np.linspace(-v["travel_droop"], v["travel_bump"], n_travel)  # samples of the peak
-    a1 = [lk.a1_of_travel(s) for s in travel]
+    start = analyse(geom)
+    if start.mobility < 2:
+        lu = start.lock_up() or {}
+        raise ParameterError(
+            f"--optimize: layout {geom.layout} locks (mobility {start.mobility}, Kutzbach-Gruebler "
+            f"{start.gruebler}: rod {lu.get('rod')!r} would have to change length by up to "
+            f"{abs(lu.get('rod_length_mismatch_m', 0.0)) * 1e3:.1f} mm); no placement of its points "
+            "restores the mobility of mirrored rods: optimize a mobile layout (relay-rod, "
+            "slider-pair, parallelogram)"
+        )
+    c0 = start.range_over_travel("caster")
+    if lk.mod.CARRIER == "arm" and c0 > caster_bound:
+        raise ParameterError(
+            f"caster bound {math.degrees(caster_bound):g} deg: on layout {geom.layout} the kingpin "
+            f"rides on the swingarm, so caster follows the arm by {math.degrees(c0):.1f} deg over "
+            "the travel whatever the linkage points; use the parallelogram layout or a larger bound"
+        )
     target = float(start.static["steering_ratio"] if ratio_target is None else ratio_target)
     if not (math.isfinite(target) and target > 0):
         raise ParameterError(f"--ratio {target!r}: must be a positive number")
-    if not (math.isfinite(ratio_tol) and 0 < ratio_tol < 1):
-        raise ParameterError(f"ratio_tol {ratio_tol!r}: must be between 0 and 1")
-    z = ca.MX.sym("z", len(free))  # the free coordinates scaled to [0, 1] over their boxes
-    x = lo + (hi - lo) * z
-    t = ca.MX.sym("t")
-    qs = ca.MX.sym("q", lk.nq, n_travel)
-    idx = [names.index(n) for n in free]
-    p = ca.vertcat(*[x[free.index(n)] if i in idx else float(lk.p[i]) for i, n in enumerate(names)])
-    clo = mod.closure()
-    ibump = list(mod.RATIO_NAMES).index("bump_steer")
-    iratio = list(mod.RATIO_NAMES).index("steering_ratio")
-    # only the two ratios the problem uses, as one SX graph (the others' derivatives stay out)
-    qx, ux, px = ca.SX.sym("q", lk.nq), ca.SX.sym("u", 2), ca.SX.sym("p", len(names))
-    both = mod.ratios()(qx, ux, px)
-    two = ca.Function("two", [qx, ux, px], [ca.vertcat(both[ibump], both[iratio])])
-
-    def rat(qq, uu, pp):
-        return two(qq, uu, pp)
-
-    ibump, iratio = 0, 1
-    g, lbg, ubg = [], [], []
-    scale = 1.0 / max(abs(start.static["bump_steer"]), 1e-3)
-    for k in range(n_travel):
-        u = ca.vertcat(0.0, a1[k])
-        g.append(clo(qs[:, k], u, p))
-        lbg += [0.0] * lk.nq
-        ubg += [0.0] * lk.nq
-        bs = rat(qs[:, k], u, p)[ibump] * scale
-        g += [t - bs, t + bs]
-        lbg += [0.0, 0.0]
-        ubg += [ca.inf, ca.inf]
-    # the steering ratio is held at static ride height, straight ahead (its own closed position)
-    q_static = ca.MX.sym("q_static", lk.nq)
-    u0 = ca.vertcat(0.0, v["alpha1"])
-    # as a band: where the free points cannot change the ratio (e.g. head and bracket axes
-    # parallel) an equality would be a degenerate constraint (its gradient zero), and IPOPT's
-    # multipliers blow up
-    g += [clo(q_static, u0, p), rat(q_static, u0, p)[iratio] / target - 1.0]
-    lbg += [0.0] * lk.nq + [-ratio_tol]
-    ubg += [0.0] * lk.nq + [ratio_tol]
-    w = ca.vertcat(z, ca.vec(qs), q_static, t)
-    G = ca.vertcat(*g)
-    q_start = np.zeros((lk.nq, n_travel))
-    for k, s in enumerate(travel):
-        q_start[:, k], _ = lk.solve(0.0, s, np.zeros(lk.nq))
-    t0 = (
-        float(np.max(np.abs(start.grids["bump_steer"][:, int(np.argmin(np.abs(start.phi)))])))
-        * scale
+    x0 = np.array([geom.values[n] for n in free])
+    sol = _solve_bump_steer(
+        lk,
+        geom,
+        free,
+        x0,
+        box,
+        target,
+        ratio_tol,
+        ratio_band,
+        caster_bound,
+        trail_bound,
+        n_travel,
+        n_phi,
+        tol,
+        start=None,
     )
-    w0 = np.r_[(x0 - lo) / (hi - lo), q_start.ravel(order="F"), np.zeros(lk.nq), t0 * 1.01]
-    # body angles kept on the assembly branch of the start (+-0.6 rad about it)
-    q_guess = np.r_[q_start.ravel(order="F"), np.zeros(lk.nq)]
-    lbw = np.r_[np.zeros(len(free)), q_guess - 0.6, 0.0]
-    ubw = np.r_[np.ones(len(free)), q_guess + 0.6, np.inf]
+    design, st_ = sol["design"], sol["stats"]
+    after = analyse(geom.with_values(**design))
+    active = sol["active"]
+    bigger = None
+    if larger_box and any(a["kind"] == "box" for a in active):
+        try:
+            sol2 = _solve_bump_steer(
+                lk,
+                geom,
+                free,
+                x0,
+                box * larger_box,
+                target,
+                ratio_tol,
+                ratio_band,
+                caster_bound,
+                trail_bound,
+                n_travel,
+                n_phi,
+                tol,
+                start=sol,
+            )
+            res2 = analyse(geom.with_values(**sol2["design"]))
+            p2 = res2.bump_steer_peak()[0]
+            p1 = after.bump_steer_peak()[0]
+            bigger = {
+                "box_m": box * larger_box,
+                "design_m": sol2["design"],
+                "bump_steer_peak_deg_per_10mm": _deg10(p2),
+                "gain": (p2 - p1) / p1 if p1 > 0 else 0.0,
+                "ipopt_status": sol2["stats"]["status"],
+            }
+        except IcsusError as err:  # a larger box that does not assemble is a finding too
+            bigger = {"box_m": box * larger_box, "error": str(err)}
+    rng = after.grids["steering_ratio"]
+    return BumpSteerOptimum(
+        layout=geom.layout,
+        design=design,
+        start={n: float(x0[i]) for i, n in enumerate(free)},
+        boxes={n: (float(x0[i] - box), float(x0[i] + box)) for i, n in enumerate(free)},
+        box=box,
+        peak_start=start.bump_steer_peak()[0],
+        peak_start_straight=start.bump_steer_peak(straight_ahead=True)[0],
+        peak=after.bump_steer_peak()[0],
+        peak_straight=after.bump_steer_peak(straight_ahead=True)[0],
+        ratio_target=target,
+        ratio=after.static["steering_ratio"],
+        ratio_tol=ratio_tol,
+        ratio_band=ratio_band,
+        ratio_range=(float(np.min(rng)), float(np.max(rng))),
+        caster_bound=caster_bound,
+        trail_bound=trail_bound,
+        caster_range=after.range_over_travel("caster"),
+        trail_range=after.range_over_travel("trail"),
+        mobility=after.mobility,
+        active=active,
+        larger_box=bigger,
+        status=st_["status"],
+        success=st_["success"],
+        iterations=st_["iterations"],
+        stationarity=st_["kkt"][0],
+        complementarity=st_["kkt"][1],
+        primal_infeasibility=st_["kkt"][2],
+        result=after,
+    )
+
+
+def _solve_bump_steer(
+    lk,
+    geom,
+    free,
+    x0,
+    box,
+    target,
+    ratio_tol,
+    ratio_band,
+    caster_bound,
+    trail_bound,
+    n_travel,
+    n_phi,
+    tol,
+    start,
+) -> dict:
+    """One IPOPT solve of the bump-steer NLP in a box of +-box about x0 (see optimize_bump_steer)."""
+    names = list(lk.mod.PARAMETER_NAMES)
+    lo, hi = x0 - box, x0 + box
+    g0 = geom if start is None else geom.with_values(**start["design"])
+    grid = analyse(g0, n_phi=n_phi, n_travel=n_travel)  # the NLP's samples, closed, as its start
+    nt, npf = grid.grids["delta"].shape
+    i0, j0 = grid.i0, grid.j0
+    m = j0
+    frac = np.r_[np.linspace(1.0, 0.0, m + 1)[:-1], np.linspace(0.0, 1.0, m + 1)]
+    right = np.arange(npf) < j0
+    a1 = np.array([lk.a1_of_travel(s) for s in grid.travel])
+    N = nt * npf
+    sample = _nlp_sample_function(lk, free).map(N)
+    ntr = len(lk.transmission_names())
+    z = ca.MX.sym("z", len(free))
+    x = lo + (hi - lo) * z
+    idx = {n: free.index(n) for n in free}
+    p = ca.vertcat(*[x[idx[n]] if n in idx else float(lk.p[i]) for i, n in enumerate(names)])
+    Q = ca.MX.sym("Q", lk.nq, N)  # sample n = i * npf + j
+    ph = ca.MX.sym("phi_stops", 2)  # right (negative) and left handlebar stops
+    t = ca.MX.sym("t")
+    cm = ca.MX.sym("caster_minmax", 2)
+    tm = ca.MX.sym("trail_minmax", 2)
+    phis = ca.vertcat(*[frac[j] * (ph[0] if right[j] else ph[1]) for j in range(npf)])
+    U = ca.vertcat(
+        ca.repmat(ca.reshape(phis, 1, npf), 1, nt),
+        ca.DM(np.repeat(a1, npf)).T,
+    )
+    S = sample(Q, U, ca.repmat(p, 1, N))
+    nq = lk.nq
+    clo, bump, ratio, delta = S[:nq, :], S[nq, :], S[nq + 1, :], S[nq + 2, :]
+    caster, trail, trans = S[nq + 3, :], S[nq + 4, :], S[nq + 5 : nq + 5 + ntr, :]
+    scale = 1.0 / max(grid.bump_steer_peak()[0], 1e-3)
+    straight = [i * npf + j0 for i in range(nt)]
+    g, lbg, ubg = [], [], []
+
+    def add(expr, lower, upper):
+        g.append(ca.vec(expr))
+        n = expr.numel()
+        lbg.extend([lower] * n)
+        ubg.extend([upper] * n)
+
+    add(clo, 0.0, 0.0)
+    add(t - bump * scale, 0.0, ca.inf)
+    add(t + bump * scale, 0.0, ca.inf)
+    add(ratio / target - 1.0, -ratio_band, ratio_band)
+    add(ratio[i0 * npf + j0] / target - 1.0, -ratio_tol, ratio_tol)
+    lock = float(geom.values["steer_lock"])
+    add(delta[i0 * npf + 0] + lock, 0.0, 0.0)
+    add(delta[i0 * npf + npf - 1] - lock, 0.0, 0.0)
+    cs = ca.horzcat(*[caster[k] for k in straight])
+    ts = ca.horzcat(*[trail[k] for k in straight])
+    add((cs - cm[0]) / caster_bound, 0.0, ca.inf)
+    add((cm[1] - cs) / caster_bound, 0.0, ca.inf)
+    add((cm[1] - cm[0]) / caster_bound, -ca.inf, 1.0)
+    add((ts - tm[0]) / trail_bound, 0.0, ca.inf)
+    add((tm[1] - ts) / trail_bound, 0.0, ca.inf)
+    add((tm[1] - tm[0]) / trail_bound, -ca.inf, 1.0)
+    mu_min = math.radians(MIN_TRANSMISSION_DEG)
+    if ntr:
+        add(trans - mu_min, 0.0, ca.inf)
+    G = ca.vertcat(*g)
+    w = ca.vertcat(z, ca.vec(Q), ph, t, cm, tm)
+    q_start = np.stack([grid.grids[n] for n in lk.mod.Q_NAMES])  # (nq, nt, npf)
+    q_start = q_start.reshape(nq, N)
+    zs = np.clip((np.array([g0.values[n] for n in free]) - lo) / (hi - lo), 0.0, 1.0)
+    cst = np.array([grid.grids["caster"][i, j0] for i in range(nt)])
+    tst = np.array([grid.grids["trail"][i, j0] for i in range(nt)])
+    w0 = np.r_[
+        zs,
+        q_start.ravel(order="F"),
+        grid.phi[0],
+        grid.phi[-1],
+        grid.bump_steer_peak()[0] * scale * 1.01,
+        cst.min(),
+        cst.max(),
+        tst.min(),
+        tst.max(),
+    ]
+    big = np.inf
+    lbw = np.r_[
+        np.zeros(len(free)),
+        q_start.ravel(order="F") - 0.6,
+        -math.radians(89.0),
+        0.0,
+        0.0,
+        -big,
+        -big,
+        -big,
+        -big,
+    ]
+    ubw = np.r_[
+        np.ones(len(free)),
+        q_start.ravel(order="F") + 0.6,
+        0.0,
+        math.radians(89.0),
+        big,
+        big,
+        big,
+        big,
+        big,
+    ]
     opts = {
         "ipopt.tol": tol,
         "ipopt.print_level": 0,
         "ipopt.sb": "yes",
-        "ipopt.max_iter": 500,
+        "ipopt.max_iter": 300,
         "print_time": False,
     }
     solver = ca.nlpsol("bump_steer", "ipopt", {"x": w, "f": t, "g": G}, opts)
-    sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=np.array(lbg), ubg=np.array(ubg))
+    lbg_a, ubg_a = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
+    sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=lbg_a, ubg=ubg_a)
     st = solver.stats()
     status = st.get("return_status", "?")
     if status in ("Infeasible_Problem_Detected", "Restoration_Failed", "Invalid_Number_Detected"):
@@ -657,31 +1233,77 @@ def optimize_bump_steer(
     lam_x = np.array(sol["lam_x"]).ravel()
     from .optimize import kkt_check
 
-    stat, comp, infeas, _ = kkt_check(
-        t, w, G, wopt, lam_g, lam_x, (lbw, ubw), (np.array(lbg), np.array(ubg))
-    )
+    kkt = kkt_check(t, w, G, wopt, lam_g, lam_x, (lbw, ubw), (lbg_a, ubg_a))
+    gv = kkt[3]
     zopt = np.clip(wopt[: len(free)], 0.0, 1.0)
     design = {n: float(lo[i] + (hi[i] - lo[i]) * zopt[i]) for i, n in enumerate(free)}
-    # the stated peaks on a finer travel grid than the NLP's samples
-    fine = {"phi_max": 5 * DEG_RAD, "n_phi": 3, "n_travel": PEAK_SAMPLES}
-    before = analyse(geom, **fine)
-    after = analyse(geom.with_values(**design), **fine)
-    return BumpSteerOptimum(
-        design=design,
-        start={n: float(x0[i]) for i, n in enumerate(free)},
-        boxes={n: (float(lo[i]), float(hi[i])) for i, n in enumerate(free)},
-        peak_start=math.radians(before.peak_bump_steer_deg_per_10mm() * 100.0),
-        peak=math.radians(after.peak_bump_steer_deg_per_10mm() * 100.0),
-        ratio_target=target,
-        ratio=after.static["steering_ratio"],
-        ratio_tol=ratio_tol,
-        status=status,
-        success=bool(st.get("success", False)),
-        iterations=int(st.get("iter_count", -1)),
-        stationarity=stat,
-        complementarity=comp,
-        primal_infeasibility=infeas,
-    )
+    # which bounds and constraints hold the optimum (at their bound, with a multiplier)
+    active = []
+    for i, n in enumerate(free):
+        for side, at in (("lower", zopt[i] < 1e-6), ("upper", zopt[i] > 1 - 1e-6)):
+            if at:
+                active.append(
+                    {
+                        "kind": "box",
+                        "name": n,
+                        "side": side,
+                        "text": f"{n} on its {side} box bound ({(lo if side == 'lower' else hi)[i]:+.4f} m)",
+                    }
+                )
+    k = 0
+    sections = []
+    for part in g:
+        sections.append((k, k + part.numel()))
+        k += part.numel()
+
+    def near(sec, tol_rel=1e-6):
+        a, b = sections[sec]
+        v, lo_, hi_, lam = gv[a:b], lbg_a[a:b], ubg_a[a:b], lam_g[a:b]
+        span = np.maximum(1.0, np.abs(hi_ - lo_))
+        low = np.isfinite(lo_) & (np.abs(v - lo_) < tol_rel * np.where(np.isfinite(span), span, 1))
+        high = np.isfinite(hi_) & (np.abs(hi_ - v) < tol_rel * np.where(np.isfinite(span), span, 1))
+        return (low | high) & (np.abs(lam) > 1e-9)
+
+    if np.any(near(3)):
+        active.append(
+            {
+                "kind": "ratio band",
+                "name": "steering_ratio",
+                "samples": int(np.sum(near(3))),
+                "text": f"the steering-ratio band +-{ratio_band:.0%} at {int(np.sum(near(3)))} samples",
+            }
+        )
+    if np.any(near(4)):
+        active.append(
+            {
+                "kind": "ratio",
+                "name": "steering_ratio",
+                "text": "the static steering ratio's tolerance",
+            }
+        )
+    if np.any(near(9)):
+        active.append({"kind": "caster", "name": "caster", "text": "the caster variation bound"})
+    if np.any(near(12)):
+        active.append({"kind": "trail", "name": "trail", "text": "the trail variation bound"})
+    if ntr and np.any(near(13)):
+        active.append(
+            {
+                "kind": "transmission",
+                "name": "transmission",
+                "text": f"the {MIN_TRANSMISSION_DEG:g} deg transmission-angle limit",
+            }
+        )
+    return {
+        "design": design,
+        "active": active,
+        "stats": {
+            "status": status,
+            "success": bool(st.get("success", False)),
+            "iterations": int(st.get("iter_count", -1)),
+            "kkt": kkt[:3],
+            "objective": float(sol["f"]) / scale,
+        },
+    }
 
 
 # ---------------------------------------------------------------- figures
@@ -702,7 +1324,10 @@ def plot_linkage(res: SteeringResult, path: str | os.PathLike[str]) -> None:
     j0 = int(np.argmin(np.abs(res.phi)))
     picks = [0, int(np.argmin(np.abs(res.travel))), len(res.travel) - 1]
     chains = [("pivot", "axle"), ("axle", "kingpin"), ("head", "b")]
-    for _, a, b in (*lk.mod.RODS, *lk.mod.MIRRORED_RODS):
+    if "carrier" in lk.mod.POINT_NAMES:  # the parallelogram: lower arm, upright, upper arm
+        chains[0] = ("pivot", "carrier")
+        chains += [("carrier", "upper_joint"), ("carrier", "kingpin")]
+    for _, a, b in (*lk.mod.RODS, *lk.mod.MIRRORED_RODS, *lk.mod.LINKS):
         chains.append((a, b))
     if "relay" in lk.mod.POINT_NAMES:
         chains += [("relay", "d"), ("relay", "e")]
@@ -768,6 +1393,44 @@ def plot_curves(res: SteeringResult, path: str | os.PathLike[str]) -> None:
     for a in (a1, a2):
         a.grid(True, alpha=0.3)
         a.legend(fontsize=7)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+    plt.close(fig)
+
+
+def plot_travel_curves(results: Mapping[str, SteeringResult], path: str | os.PathLike[str]) -> None:
+    """Bump steer (straight ahead and at both locks), trail and caster against travel, per design."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .io import atomic_path
+
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    for (label, res), colour in zip(
+        results.items(), plt.rcParams["axes.prop_cycle"].by_key()["color"], strict=False
+    ):
+        s = res.travel * 1e3
+        b = np.degrees(res.grids["bump_steer"]) * 0.01
+        axes[0].plot(s, b[:, res.j0], color=colour, label=f"{label}, straight ahead")
+        axes[0].plot(s, b[:, 0], color=colour, ls="--", lw=1, label=f"{label}, at the locks")
+        axes[0].plot(s, b[:, -1], color=colour, ls="--", lw=1)
+        axes[1].plot(s, res.grids["trail"][:, res.j0] * 1e3, color=colour, label=label)
+        axes[2].plot(s, np.degrees(res.grids["caster"][:, res.j0]), color=colour, label=label)
+    for ax, ylab, title in zip(
+        axes,
+        ("bump steer [deg per 10 mm]", "trail [mm]", "caster [deg]"),
+        ("bump steer", "trail, handlebar straight", "caster"),
+        strict=True,
+    ):
+        ax.set_xlabel("wheel travel [mm], bump positive")
+        ax.set_ylabel(ylab)
+        ax.set_title(title)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=7)
+    axes[1].legend(fontsize=7)
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=110)

@@ -27,12 +27,16 @@ def register(sub: argparse._SubParsersAction) -> None:
         "steering",
         help="hub-centre steering linkage (thesis §6): ratio, bump steer, trail, caster; --optimize",
         description="Solve the steering linkage's loop closure exactly (Newton, emitted CasADi "
-        "functions) over the suspension travel range and +-30 deg of handlebar, and report the "
+        "functions) over the suspension travel range and the steer range (between the handlebar "
+        "stops, where the wheel reaches the set's steer_lock each side at static ride height), "
+        "and report the mobility (degrees of freedom from the rank of the constraint Jacobian, "
+        "and the Kutzbach-Gruebler count), the length mismatch of an over-constraining rod, the "
         "steering ratio d(delta)/d(phi_h), bump steer (deg of wheel steer per 10 mm of wheel "
-        "travel), mechanical trail and kingpin caster. The geometry is the parameter set's "
-        "[steering] table. --optimize moves attachment points (IPOPT) to minimize peak bump steer "
-        "at the same steering ratio, inside boxes.",
-        epilog="examples:\n  icsus steering\n  icsus steering --layout single-rod --json\n"
+        "travel) over travel x steer, mechanical trail and kingpin caster. The geometry is the "
+        "parameter set's [steering] table. --optimize moves attachment points (IPOPT) to "
+        "minimize the peak bump steer over the whole travel x steer grid, subject to mobility, "
+        "the steering ratio, a caster and trail variation bound and the packaging box.",
+        epilog="examples:\n  icsus steering\n  icsus steering --layout four-rod --json\n"
         "  icsus steering --set 'kp_caster=25 deg' --out out/steering\n"
         "  icsus steering --optimize --box 0.05\n"
         "--out DIR writes DIR/steering.nc (netCDF curves), steering.json, steering_linkage.png (3D view "
@@ -47,11 +51,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="linkage topology (default: the table's)",
     )
     p.add_argument(
-        "--phi-max",
+        "--steer-lock",
         type=float,
-        default=30.0,
+        default=None,
         metavar="DEG",
-        help="handlebar range +-DEG (default 30)",
+        help="wheel steer lock each side at static ride height, deg (default: the set's steer_lock)",
     )
     p.add_argument("--optimize", action="store_true", help="minimize peak bump steer with IPOPT")
     p.add_argument(
@@ -80,12 +84,37 @@ def register(sub: argparse._SubParsersAction) -> None:
 def table(rec: dict) -> str:
     """Human summary of a ``SteeringResult.record()``."""
     c = rec["curves"]
+    grid = rec["mobility_grid"]
     lines = [
         f"steering linkage {rec['layout']}: loop-closure residual {rec['loop_closure_residual']:.2e} m",
+        f"  mobility {rec['mobility']} (static {rec['mobility_static']}, over the grid "
+        f"{grid[0]}..{grid[1]}; Kutzbach-Gruebler {rec['gruebler']}): "
+        + ("steers and rides" if rec["mobility"] >= 2 else "LOCKS"),
+    ]
+    lk = rec["lock_up"]
+    if lk:
+        lines.append(
+            f"  lock-up: rod {lk['rod']!r} would have to change length by "
+            f"{lk['rod_length_mismatch_m'] * 1e3:+.2f} mm (handlebar {lk['phi_h_deg']:+.1f} deg, "
+            f"travel {lk['travel_mm']:+.1f} mm): with rigid rods the steering locks the suspension"
+        )
+    lines += [
+        f"  rod length mismatch, largest: {rec['rod_length_mismatch_max_m'] * 1e3:.3f} mm",
         f"  static, straight ahead: ratio {rec['steering_ratio']:.4f}, bump steer "
         f"{rec['bump_steer_deg_per_10mm']:+.4f} deg/10 mm, trail {rec['trail_m'] * 1e3:.1f} mm, "
         f"caster {rec['caster_deg']:.2f} deg",
-        f"  peak bump steer over travel: {rec['peak_bump_steer_deg_per_10mm']:.4f} deg/10 mm",
+        f"  steer lock {rec['steer_lock_deg']:.1f} deg each side (handlebar "
+        f"{rec['handlebar_lock_deg'][0]:+.2f}..{rec['handlebar_lock_deg'][1]:+.2f} deg); ratio "
+        f"over travel x steer {rec['steering_ratio_range'][0]:.3f}..{rec['steering_ratio_range'][1]:.3f}",
+        f"  peak bump steer over travel x steer: {rec['bump_steer_peak_deg_per_10mm']:.4f} deg/10 mm "
+        f"(handlebar {rec['bump_steer_peak_at']['phi_h_deg']:+.1f} deg, travel "
+        f"{rec['bump_steer_peak_at']['travel_mm']:+.1f} mm); straight ahead "
+        f"{rec['bump_steer_peak_straight_ahead_deg_per_10mm']:.4f}",
+        f"  over the travel, straight ahead: caster varies by {rec['caster_range_deg']:.3f} deg, "
+        f"trail by {rec['trail_range_m'] * 1e3:.2f} mm",
+        "  smallest transmission angle: "
+        + ", ".join(f"{k} {v:.1f} deg" for k, v in rec["transmission_min_deg"].items())
+        + f" (limit {_st.MIN_TRANSMISSION_DEG:g} deg)",
         "  tie-rod force per N*m of handlebar torque (tension +; a pair shares it): "
         + ", ".join(f"{k} {v:+.2f} N" for k, v in rec["tie_rod_force_N_per_Nm"].items()),
         f"  {'travel [mm]':>11}  {'delta [deg]':>11}  {'bump [deg/10mm]':>15}  {'trail [mm]':>10}  {'caster [deg]':>12}",
@@ -113,15 +142,6 @@ def table(rec: dict) -> str:
         strict=False,
     ):
         lines.append(f"  {f_:>11.1f}  {d:>11.4f}  {_f(r, 15, '.4f')}  {t * 1e3:>10.2f}  {k:>12.3f}")
-    if rec["locking"]:
-        first = rec["locking"][0]
-        lines.append(
-            f"  locking: {len(rec['locking'])} positions with a transmission angle below "
-            f"{_st.LOCK_DEG} deg (ratios not reported there), e.g. rod {first['rod']!r} at handlebar "
-            f"{first['phi_h_deg']:+.1f} deg, travel {first['travel_mm']:+.1f} mm"
-        )
-    else:
-        lines.append(f"  locking: none (every transmission angle above {_st.LOCK_DEG} deg)")
     return "\n".join(lines)
 
 
@@ -132,13 +152,18 @@ def _f(v, width: int, fmt: str) -> str:
 def run(args: argparse.Namespace) -> int:
     from ..errors import ParameterError
 
-    if not (0 < args.phi_max < 90) or not math.isfinite(args.phi_max):
-        raise ParameterError(f"--phi-max {args.phi_max}: must be between 0 and 90 deg")
+    lock = None
+    if args.steer_lock is not None:
+        if not (math.isfinite(args.steer_lock) and 0 < args.steer_lock < 90):
+            raise ParameterError(f"--steer-lock {args.steer_lock}: must be between 0 and 90 deg")
+        lock = math.radians(args.steer_lock)
     if not (args.box > 0 and math.isfinite(args.box)):
         raise ParameterError(f"--box {args.box}: must be a positive length in m")
     out = plan_out(args, *OUT_FILES)  # checked before anything is computed
     geom = _st.load_geometry(args.params, args.overrides, layout=args.layout)
-    res = _st.analyse(geom, phi_max=math.radians(args.phi_max))
+    if lock is not None:
+        geom = geom.with_values(steer_lock=lock)
+    res = _st.analyse(geom)
     rec = res.record()
     text = table(rec)
     if args.optimize:
