@@ -346,7 +346,9 @@ def test_sport_every_value_has_a_source():
     data = sport_toml()
     sources = data.pop("sources")
     data.pop("steering")  # the linkage table has its own sources (tests/test_steering.py)
-    assert set(sources) == set(data)
+    derived = data.pop("derived")  # values computed by formula: sourced as the others
+    assert set(sources) == set(data) | set(derived)
+    assert not set(data) & set(derived)
     for name, src in sources.items():
         assert src.strip(), name
     ps = builtin("sport")

@@ -44,7 +44,9 @@ def test_loads_complete_and_every_value_has_a_source(ps):
     sources = data.pop("sources")
     assert data.pop("drive") == "chain" and ps.drive == "chain"
     data.pop("steering")  # the linkage table has its own sources (tests/test_steering.py)
-    assert set(sources) == set(data)
+    derived = data.pop("derived")  # values computed by formula: sourced as the others
+    assert set(sources) == set(data) | set(derived) and not set(data) & set(derived)
+    assert set(ps.formulas) == set(derived)
     assert set(PARAMETER_SPECS) == set(ps)
     known = ("Sharp", "GSX-R", "Cossalter", "thesis", "Evangelou", "Byrnes", "standard gravity")
     for name, src in sources.items():

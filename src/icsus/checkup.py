@@ -6,6 +6,7 @@ import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -20,6 +21,10 @@ __all__ = [
     "template",
     "NEW_SET_CHAIN",
     "new_set",
+    "drive_switch",
+    "source_tables",
+    "formula_checks",
+    "default_notes",
     "LayoutCheck",
     "Checkup",
     "checkup",
@@ -63,11 +68,17 @@ def _equation(eq: str) -> str:
     return "introduced by icsus (not in the thesis)" if eq == "icsus" else f"thesis eq ({eq})"
 
 
-def template(ps: ParameterSet, origin: str, command: str) -> str:
+def template(
+    ps: ParameterSet, origin: str, command: str, tables: Mapping[str, Any] | None = None
+) -> str:
     """An annotated TOML parameter file holding the values of ``ps``.
 
     Every symbol of :func:`symbol_table` appears with its meaning, unit and equation: given
-    values as ``name = value`` (SI), derived defaults and absent names as comments.
+    values as ``name = value`` (SI), derived defaults and absent names as comments. A value
+    derived by a formula (``ps.formulas``) is written as its formula in the ``[derived]``
+    table, so that it follows the values it reads when they are edited; its current number is
+    a comment. ``tables`` are further tables of the source file written back as they were
+    (:func:`source_tables`: the ``[steering]`` linkage with its sources).
 
     Parameters
     ----------
@@ -96,6 +107,9 @@ def template(ps: ParameterSet, origin: str, command: str) -> str:
     ]
     sources = {}
     shaft = ps.drive == "shaft"
+    formulas = {
+        n: f for n, f in getattr(ps, "formulas", {}).items() if not shaft or n not in SPROCKET_NAMES
+    }
     for name, row in symbol_table().items():
         spec = PARAMETER_SPECS[name]
         lines.append(
@@ -104,6 +118,9 @@ def template(ps: ParameterSet, origin: str, command: str) -> str:
         src = ps.sources.get(name, "")
         if shaft and name in SPROCKET_NAMES:
             lines.append(f'# {name} =    # shaft drive: give all four with drive = "chain"')
+        elif name in formulas:
+            lines.append(f"# {name} = {ps[name]!r}    # derived: see [derived] below")
+            sources[name] = src
         elif name in ps and not src.startswith("default:"):
             lines.append(f"{name} = {ps[name]!r}")
             sources[name] = src
@@ -111,13 +128,118 @@ def template(ps: ParameterSet, origin: str, command: str) -> str:
             lines.append(f"# {name} = {ps[name]!r}    # {src}; uncomment to set")
         else:
             lines.append(f"# {name} =    # not set ({spec.kind}; needed by some models only)")
+    if formulas:
+        lines += [
+            "",
+            "# Derived values: each is computed from the values it names whenever the file is read",
+            "# (numbers, parameter names, pi, + - * / **, sin cos tan asin acos atan atan2 sqrt).",
+            "# Replace a formula by a number above to fix the value instead; `icsus params check`",
+            "# flags a number that disagrees with the formula of the same name.",
+            "[derived]",
+        ]
+        lines += [f"{n} = {_toml_string(f.text)}" for n, f in formulas.items()]
     lines += ["", "[sources]"]
     lines += [f"{n} = {_toml_string(s)}" for n, s in sources.items()]
+    for table, body in (tables or {}).items():
+        lines += ["", *_toml_table(table, body)]
     return "\n".join(lines) + "\n"
 
 
-#: The chain geometry ``icsus params new`` gives a new set started from a shaft-drive set (chain
-#: is the default for new sets): estimates for a sport bike, to be replaced by the bike's own.
+def _toml_value(v: Any) -> str:
+    if isinstance(v, str):
+        return _toml_string(v)
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(v)
+    raise ParameterError(f"cannot write {v!r} to a parameter file")
+
+
+def _toml_table(name: str, body: Mapping[str, Any]) -> list[str]:
+    """``[name]`` with its plain keys, then its sub-tables as ``[name.sub]``."""
+    lines = [f"[{name}]"]
+    subs = {k: v for k, v in body.items() if isinstance(v, Mapping)}
+    lines += [f"{k} = {_toml_value(v)}" for k, v in body.items() if k not in subs]
+    for k, v in subs.items():
+        lines += ["", *_toml_table(f"{name}.{k}", v)]
+    return lines
+
+
+def source_tables(spec: str) -> dict[str, Any]:
+    """The tables of the parameter file (or built-in set) ``spec`` that a parameter set does not
+    hold, for :func:`template` to copy: ``{"steering": {...}}`` when it has a linkage."""
+    from .params import parameter_file, parse_document
+
+    label, data = parameter_file(spec)
+    doc = parse_document(data.decode("utf-8", errors="replace"), label)
+    return {k: doc[k] for k in ("steering",) if isinstance(doc.get(k), Mapping)}
+
+
+def drive_switch(ps: ParameterSet, drive: str | None) -> tuple[ParameterSet, str]:
+    """``ps`` with the rear drive ``drive`` (None keeps its own), and a sentence saying what was
+    switched: a shaft set made a chain one gets the estimated sprockets of :data:`NEW_SET_CHAIN`,
+    a chain set made a shaft one the shaft values (:data:`icsus.params.SHAFT_VALUES`)."""
+    from .params import _SHAFT_SOURCE, SHAFT_VALUES
+
+    if drive is None or drive == ps.drive:
+        return ps, f"drive {ps.drive}, as the source" + (" (--drive)" if drive else "")
+    keep = {n: v for n, v in ps.items() if n not in SPROCKET_NAMES}
+    srcs = {n: ps.sources[n] for n in keep}
+    formulas = {n: f for n, f in ps.formulas.items() if n not in SPROCKET_NAMES}
+    if drive == "chain":
+        keep |= {n: v for n, (v, _) in NEW_SET_CHAIN.items()}
+        srcs |= {n: src for n, (_, src) in NEW_SET_CHAIN.items()}
+        note = (
+            f"drive switched by --drive from {ps.drive} to chain: the sprocket geometry "
+            + ", ".join(f"{n} = {v:.4g} m" for n, (v, _) in NEW_SET_CHAIN.items())
+            + " is an estimate; give your bike's"
+        )
+    else:
+        keep |= SHAFT_VALUES
+        srcs |= dict.fromkeys(SHAFT_VALUES, _SHAFT_SOURCE)
+        note = (
+            f"drive switched by --drive from {ps.drive} to shaft: the sprocket geometry is dropped"
+        )
+    return ParameterSet(keep, srcs, formulas=formulas), note
+
+
+def default_notes(ps: ParameterSet) -> list[str]:
+    """Warnings about derived defaults that are probably not what a corrected model needs: the
+    default ``h_i = l_i sin(alpha_i)`` is the pivot height above the axle (the thesis's eqs 1, 5),
+    while the corrected models read ``h_i`` as the pivot height above the ground."""
+    out = []
+    for i in ("1", "2"):
+        h = f"h{i}"
+        if h in ps and h not in ps.formulas and ps.sources.get(h, "").startswith("default:"):
+            rho = f"rho{i}"
+            fix = f'h{i} = "{rho} + l{i}*sin(alpha{i})"'
+            extra = f" = {ps[rho] + ps[h]:.4g} m" if rho in ps else ""
+            out.append(
+                f"{h} = l{i}*sin(alpha{i}) = {ps[h]:.4g} m is a default: the pivot height above "
+                f"the axle (thesis), but the corrected models read {h} as the pivot height above "
+                f"the ground{extra}; write {fix} in [derived] for that"
+            )
+    return out
+
+
+def formula_checks(ps: ParameterSet, rtol: float = 1e-9) -> list[str]:
+    """One sentence per number a file gave for a derived value that disagrees with its formula
+    (``ps.disagreements``), naming both; empty when every number agrees."""
+    out = []
+    for name, number in getattr(ps, "disagreements", []):
+        value = ps[name]
+        if math.isclose(number, value, rel_tol=rtol, abs_tol=1e-12):
+            continue
+        out.append(
+            f"{name} = {number:.6g} disagrees with its formula [derived] {name} = "
+            f"{ps.formulas[name].text!r} = {value:.6g}; the formula's value is used "
+            f"(remove the number, or the formula to fix {name})"
+        )
+    return out
+
+
+#: The chain geometry ``icsus params new --drive chain`` gives a new set started from a
+#: shaft-drive set: estimates for a sport bike, to be replaced by the bike's own.
 #: The radii are pitch radii p/(2 sin(pi/N)) of a 520 chain (pitch 5/8 in = 15.875 mm).
 NEW_SET_CHAIN: dict[str, tuple[float, str]] = {
     "xs2": (0.07, "estimate for a sport bike: countershaft 70 mm ahead of the swingarm pivot"),
@@ -134,14 +256,9 @@ NEW_SET_CHAIN: dict[str, tuple[float, str]] = {
 
 
 def new_set(ps: ParameterSet, drive: str | None) -> ParameterSet:
-    """The set ``icsus params new`` writes: ``ps``, or, when ``ps`` is a shaft drive and ``drive``
-    is not ``"shaft"``, ``ps`` with the estimated chain of :data:`NEW_SET_CHAIN`."""
-    if drive == "shaft" or ps.drive == "chain":
-        return ps
-    chain = {n: v for n, (v, _) in NEW_SET_CHAIN.items()}
-    return ParameterSet(
-        dict(ps) | chain, ps.sources | {n: src for n, (_, src) in NEW_SET_CHAIN.items()}
-    )
+    """The set ``icsus params new`` writes: ``ps`` with its own drive, or the drive ``drive``
+    (``--drive``) by :func:`drive_switch`."""
+    return drive_switch(ps, drive)[0]
 
 
 def _toml_string(s: str) -> str:
@@ -369,4 +486,4 @@ def solve_balance(ps: ParameterSet, name: str) -> ParameterSet:
     root = a if fa == 0 else brentq(residual, a, b, xtol=1e-15, rtol=4 * np.finfo(float).eps)
     out = ps.with_values(**{name: root})
     note = "icsus params check --solve-balance: d1*L1/r1 = d2*L2/r2"
-    return ParameterSet(dict(out), {**out.sources, name: note})
+    return ParameterSet(dict(out), {**out.sources, name: note}, formulas=out.formulas)

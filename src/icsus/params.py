@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ParameterError
+from .formula import Formula, parse_formula
 from .limits import read_text_file
 from .quantity import as_number as _number
 from .quantity import to_unit
@@ -45,6 +46,9 @@ __all__ = [
     "SHAFT_VALUES",
     "drive_of",
     "check_sprockets",
+    "DerivedNames",
+    "derivation_order",
+    "value_kinds",
 ]
 
 #: Suffixes of parameter files: TOML, or JSON with the same keys (``"sources"`` an object).
@@ -172,7 +176,8 @@ _DEFAULTS: dict[str, tuple[tuple[str, ...], Any, str]] = {
 }
 # fmt: on
 
-_RESERVED_TABLES = ("sources", "steering")  # [steering]: icsus.steering reads it
+# [steering]: icsus.steering reads it; [derived]: formulas of derived values (icsus.formula)
+_RESERVED_TABLES = ("sources", "steering", "derived")
 
 #: The rear drive of a parameter set: the top-level key ``drive`` of a file, ``--drive``.
 DRIVES = ("chain", "shaft")
@@ -362,6 +367,13 @@ class ParameterSet(Mapping[str, float]):
         Values by name; numbers are SI (angles in radians), strings carry units (``"12 deg"``).
     sources : Mapping[str, str], optional
         Provenance per name; a name without one gets ``"unspecified"``.
+    formulas : Mapping[str, Formula or str], optional
+        The derived values among ``values``: name -> the formula they were computed by (the
+        ``[derived]`` table of a file, :mod:`icsus.formula`). :meth:`with_values`, the batch
+        routes and the optimizer compute them again when what they read changes.
+    disagreements : sequence of (str, float), optional
+        Numbers a file gave for a derived value besides its formula (``params check`` flags
+        those that differ from the formula's value, which is the one used).
 
     Raises
     ------
@@ -376,7 +388,14 @@ class ParameterSet(Mapping[str, float]):
     :meth:`with_values` when the values they depend on change.
     """
 
-    def __init__(self, values: Mapping[str, Any], sources: Mapping[str, str] | None = None) -> None:
+    def __init__(
+        self,
+        values: Mapping[str, Any],
+        sources: Mapping[str, str] | None = None,
+        *,
+        formulas: Mapping[str, Formula | str] | None = None,
+        disagreements: Sequence[tuple[str, float]] = (),
+    ) -> None:
         sources = dict(sources or {})
         converted: dict[str, float] = {}
         for name, value in values.items():
@@ -391,6 +410,17 @@ class ParameterSet(Mapping[str, float]):
         order = [n for n in PARAMETER_SPECS if n in converted]
         self._values: dict[str, float] = {n: converted[n] for n in order}
         self.sources: dict[str, str] = {n: str(sources.get(n, "unspecified")) for n in order}
+        parsed = {
+            n: f if isinstance(f, Formula) else parse_formula(f, n, PARAMETER_SPECS, "derived")
+            for n, f in (formulas or {}).items()
+        }
+        for n in parsed:
+            if n not in self._values:
+                raise ParameterError(f"derived: {n!r} has a formula but no value")
+        #: name -> Formula of the values derived by a formula, in derivation order
+        self.formulas: dict[str, Formula] = {n: parsed[n] for n in derivation_order(parsed)}
+        #: (name, number) given for a derived value besides its formula
+        self.disagreements: list[tuple[str, float]] = [(n, float(v)) for n, v in disagreements]
 
     def __getitem__(self, name: str) -> float:
         return self._values[name]
@@ -456,27 +486,113 @@ class ParameterSet(Mapping[str, float]):
         """
         for n in values:
             _spec(n)
+        formulas = {n: f for n, f in self.formulas.items() if n not in values}
         kept = {
             n: v
             for n, v in self._values.items()
-            if n not in values and not self.sources[n].startswith(_DEFAULT_PREFIX)
+            if n not in values
+            and n not in formulas
+            and not self.sources[n].startswith(_DEFAULT_PREFIX)
         }
-        srcs = {n: self.sources[n] for n in kept}
+        srcs = {n: self.sources[n] for n in kept} | {n: self.sources[n] for n in formulas}
         kept.update({n: _convert(n, v) for n, v in values.items()})
         srcs.update({n: "override" for n in values})
-        _apply_defaults(kept, srcs)
-        return ParameterSet(kept, srcs)
+        _apply_defaults(kept, srcs, formulas)
+        return ParameterSet(kept, srcs, formulas=formulas)
 
 
-def _apply_defaults(values: dict[str, float], sources: dict[str, str]) -> None:
-    """Fill absent names that have a derived default, in place."""
-    for name, (needs, fn, source) in _DEFAULTS.items():
-        if name in values or not all(n in values for n in needs):
+def _apply_defaults(
+    values: dict[str, float],
+    sources: dict[str, str],
+    formulas: Mapping[str, Formula] | None = None,
+) -> None:
+    """Compute, in place, the values of ``formulas`` and fill absent names that have a derived
+    default, in one dependency order (a formula may read a default and a default a formula).
+
+    Raises
+    ------
+    ParameterError
+        A formula reads a name the set does not give, the formulas are circular, or a value
+        comes out non-finite or non-physical.
+    """
+    formulas = dict(formulas or {})
+    rows: dict[str, tuple[tuple[str, ...], Any]] = {
+        n: (needs, fn) for n, (needs, fn, _) in _DEFAULTS.items() if n not in values
+    }
+    rows.update({n: (f.names, f) for n, f in formulas.items()})
+    for name in _topological(rows, formulas):
+        needs, fn = rows[name]
+        missing = [n for n in needs if n not in values]
+        if name in formulas:
+            if missing:
+                raise ParameterError(
+                    f"derived {name} = {formulas[name].text!r} reads {', '.join(missing)}, "
+                    "which the set does not give"
+                )
+        elif missing:
             continue
         for n in needs:
             _validate(n, values[n])
-        values[name] = float(fn(values, np))
-        sources[name] = source
+        try:
+            with np.errstate(all="ignore"):
+                value = float(fn(values, np))
+        except (OverflowError, ZeroDivisionError, ValueError) as err:
+            why = "overflows" if isinstance(err, OverflowError) else str(err)
+            raise ParameterError(f"derived {name} = {formulas[name].text!r}: {why}") from None
+        if name in formulas:
+            _validate(name, value, f"derived {name} = {formulas[name].text!r}")
+            sources.setdefault(name, f"derived: {name} = {formulas[name].text}")
+        else:
+            sources[name] = _DEFAULTS[name][2]
+        values[name] = value
+
+
+def _topological(rows: Mapping[str, tuple[tuple[str, ...], Any]], formulas: Mapping[str, Formula]):
+    """The names of ``rows`` (name -> (names read, function)) with each after what it reads;
+    the order of ``rows`` where there is a choice. A cycle is a ParameterError naming it."""
+    order: list[str] = []
+    state: dict[str, int] = {}
+
+    def visit(name: str, path: list[str]) -> None:
+        if state.get(name) == 2:
+            return
+        if state.get(name) == 1:
+            cycle = path[path.index(name) :] + [name]
+            said = "; ".join(f"{n} = {formulas[n].text!r}" for n in cycle[:-1] if n in formulas)
+            raise ParameterError(f"derived values are circular: {' -> '.join(cycle)} ({said})")
+        state[name] = 1
+        for dep in rows[name][0]:
+            if dep in rows:
+                visit(dep, [*path, name])
+        state[name] = 2
+        order.append(name)
+
+    for name in rows:
+        visit(name, [])
+    return order
+
+
+def derivation_order(formulas: Mapping[str, Formula]) -> list[str]:
+    """The names of ``formulas`` with each after the formulas it reads (ParameterError on a cycle)."""
+    rows = {n: (f.names, f) for n, f in formulas.items()}
+    return _topological(rows, formulas)
+
+
+def value_kinds(params: Mapping[str, float]) -> dict[str, list[str]]:
+    """Which values of ``params`` are ``"given"``, ``"derived"`` (by a formula of the file) and
+    ``"default"`` (filled in by icsus: :func:`derived_defaults`, the shaft drive's sprockets)."""
+    formulas = getattr(params, "formulas", {})
+    sources = getattr(params, "sources", {})
+    out: dict[str, list[str]] = {"given": [], "derived": [], "default": []}
+    for n in params:
+        src = str(sources.get(n, ""))
+        if n in formulas:
+            out["derived"].append(n)
+        elif src.startswith(_DEFAULT_PREFIX) or src == _SHAFT_SOURCE:
+            out["default"].append(n)
+        else:
+            out["given"].append(n)
+    return out
 
 
 def variants(
@@ -529,7 +645,8 @@ def variants(
         check_values(name, values[:, j], where)
         cols[name] = values[:, j].copy()
         derived.discard(name)
-    for name in rederive(cols, derived, names):
+    formulas = getattr(base, "formulas", {})
+    for name in rederive(cols, derived, names, formulas=formulas):
         cols[name] = np.broadcast_to(np.asarray(cols[name], dtype=float), (n,)).copy()
         check_values(name, cols[name], f"{where} (derived {name})")
     check_sprockets(cols, where)
@@ -537,17 +654,36 @@ def variants(
 
 
 def rederive(
-    values: dict[str, Any], derived: Iterable[str], changed: Iterable[str], xp: Any = np
+    values: dict[str, Any],
+    derived: Iterable[str],
+    changed: Iterable[str],
+    xp: Any = np,
+    formulas: Mapping[str, Formula] | None = None,
 ) -> list[str]:
-    """Derive again, in place, the derived defaults ``derived`` that depend on ``changed``.
+    """Derive again, in place, the derived values ``derived`` that depend on ``changed``.
 
-    ``values`` may hold numbers, numpy arrays or (with ``xp=casadi``) CasADi symbols. Returns
-    the names derived again, in derivation order.
+    ``values`` may hold numbers, numpy arrays or (with ``xp=casadi``) CasADi symbols. A derived
+    value is a derived default (:func:`derived_defaults`) or a file's formula: ``formulas``, by
+    default those ``derived`` carries (:func:`derived_names` returns them with the names). The
+    names in ``changed`` are never derived again. Returns the names derived again, in
+    derivation order.
     """
+    if formulas is None:
+        formulas = getattr(derived, "formulas", {})
     derived, changed = set(derived), set(changed)
+    fixed = set(changed)
+    rows = {
+        n: (needs, fn)
+        for n, (needs, fn, _) in _DEFAULTS.items()
+        if n in derived and n not in formulas
+    }
+    rows.update({n: (f.names, f) for n, f in formulas.items() if n in derived})
     done = []
-    for name, (needs, fn, _) in _DEFAULTS.items():
-        if name in derived and changed.intersection(needs) and all(k in values for k in needs):
+    for name in _topological(rows, formulas):
+        needs, fn = rows[name]
+        if name in fixed:
+            continue
+        if changed.intersection(needs) and all(k in values for k in needs):
             values[name] = fn(values, xp)
             changed.add(name)
             done.append(name)
@@ -559,10 +695,22 @@ def derived_defaults() -> dict[str, tuple[str, ...]]:
     return {name: needs for name, (needs, _, _) in _DEFAULTS.items()}
 
 
-def derived_names(params: Mapping[str, float]) -> list[str]:
-    """Names of ``params`` whose value is a derived default (source ``"default: ..."``)."""
+class DerivedNames(list):
+    """The names :func:`derived_names` returns, with ``formulas``: those derived by a formula."""
+
+    formulas: dict[str, Formula]
+
+
+def derived_names(params: Mapping[str, float]) -> DerivedNames:
+    """Names of ``params`` whose value is derived: a derived default (source ``"default: ..."``)
+    or a formula of the file (``params.formulas``, carried as the result's ``formulas``)."""
     sources = getattr(params, "sources", {})
-    return [n for n in params if str(sources.get(n, "")).startswith(_DEFAULT_PREFIX)]
+    formulas = dict(getattr(params, "formulas", {}))
+    out = DerivedNames(
+        n for n in params if n in formulas or str(sources.get(n, "")).startswith(_DEFAULT_PREFIX)
+    )
+    out.formulas = formulas
+    return out
 
 
 def depends_on(name: str, params: Mapping[str, float]) -> set[str]:
@@ -571,13 +719,14 @@ def depends_on(name: str, params: Mapping[str, float]) -> set[str]:
     Empty when ``name`` is not a derived default of ``params``.
     """
     derived = set(derived_names(params))
+    formulas = getattr(params, "formulas", {})
     out: set[str] = set()
     todo = [name]
     while todo:
         k = todo.pop()
-        if k not in derived or k not in _DEFAULTS:
+        if k not in derived or (k not in _DEFAULTS and k not in formulas):
             continue
-        for dep in _DEFAULTS[k][0]:
+        for dep in formulas[k].names if k in formulas else _DEFAULTS[k][0]:
             if dep not in out:
                 out.add(dep)
                 todo.append(dep)
@@ -611,11 +760,14 @@ def parse_document(text: str, label: str, *, json_ok: bool = True) -> dict[str, 
         raise ParameterError(f"{label}: malformed TOML: nested too deeply") from None
 
 
-def _read_toml(text: str, label: str) -> tuple[dict[str, Any], dict[str, str], str | None]:
-    """Values, sources and the ``drive`` key (None when absent) of the text of a parameter file
-    (JSON when ``label`` ends in .json)."""
+def _read_toml(
+    text: str, label: str
+) -> tuple[dict[str, Any], dict[str, str], str | None, dict[str, Formula]]:
+    """Values, sources, the ``drive`` key (None when absent) and the ``[derived]`` formulas of
+    the text of a parameter file (JSON when ``label`` ends in .json)."""
     data = parse_document(text, label)
     data.pop("steering", None)  # the steering linkage's own table (icsus.steering.load_geometry)
+    formulas = _read_derived(data.pop("derived", {}), label)
     drive = data.pop("drive", None)
     if drive is not None:
         _check_drive(drive, label)
@@ -635,13 +787,31 @@ def _read_toml(text: str, label: str) -> tuple[dict[str, Any], dict[str, str], s
         _spec(key, f"{label} [sources]")
         if not isinstance(src, str):
             raise ParameterError(f"{label} [sources]: {key}: provenance must be a string")
-        if key not in values:
+        if key not in values and key not in formulas:
             raise ParameterError(
                 f"{label} [sources]: {key!r} has a source but the file gives no value"
             )
         sources[key] = src
-    _resolve_drive(values, drive, label)
-    return values, sources, drive
+    _resolve_drive({**values, **formulas}, drive, label)
+    return values, sources, drive, formulas
+
+
+def _read_derived(table: Any, label: str) -> dict[str, Formula]:
+    """The ``[derived]`` table of a file: name -> formula (:func:`icsus.formula.parse_formula`)."""
+    where = f"{label} [derived]"
+    if not isinstance(table, dict):
+        raise ParameterError(
+            f"{where}: must be a table of formulas, e.g. h1 = 'rho1 + l1*sin(alpha1)'"
+        )
+    out = {}
+    for key, text in table.items():
+        _spec(key, where)
+        out[key] = parse_formula(text, key, PARAMETER_SPECS, where)
+    try:
+        derivation_order(out)  # a cycle among the file's formulas is refused here, with the file
+    except ParameterError as err:
+        raise ParameterError(f"{where}: {err}") from None
+    return out
 
 
 def _no_constant(name: str) -> float:
@@ -729,7 +899,9 @@ def load_params(
     """
     values: dict[str, float] = {}
     sources: dict[str, str] = {}
-    layers: list[tuple[str, dict[str, Any], dict[str, str], str | None]] = []
+    formulas: dict[str, Formula] = {}
+    stated_numbers: dict[str, float] = {}  # a number given besides a formula, in one file
+    layers: list[tuple[str, dict[str, Any], dict[str, str], str | None, dict[str, Formula]]] = []
     if drive is not None:
         _check_drive(drive, "--drive")
     if builtin is not None:
@@ -741,28 +913,46 @@ def load_params(
         text = read_text_file(path, "parameter file")
         layers.append((label, *_read_toml(text, label)))
     stated: str | None = None  # the drive the last document states (key or sprocket keys)
-    for label, layer_values, layer_sources, layer_drive in layers:
+    for label, layer_values, layer_sources, layer_drive, layer_formulas in layers:
         if layer_drive == "shaft":
             _drop_sprockets(values, sources)
-        if layer_drive is not None or any(n in layer_values for n in SPROCKET_NAMES):
+            for n in SPROCKET_NAMES:
+                formulas.pop(n, None)
+        if layer_drive is not None or any(
+            n in layer_values or n in layer_formulas for n in SPROCKET_NAMES
+        ):
             stated = layer_drive or "chain"
         _add_layer(values, sources, label, layer_values, layer_sources)
+        for n in layer_values:  # a later number replaces an earlier formula
+            formulas.pop(n, None)
+            stated_numbers.pop(n, None)
+        for n, f in layer_formulas.items():  # and a formula an earlier number
+            if n in layer_values:
+                stated_numbers[n] = values[n]
+            values.pop(n, None)
+            sources[n] = layer_sources.get(n, f"derived: {n} = {f.text}")
+            formulas[n] = f
     where = " and ".join(label for label, *_ in layers) or "no parameter file"
     stated = drive or stated or "shaft"
     if stated == "shaft":
         _drop_sprockets(values, sources)
+        for n in SPROCKET_NAMES:
+            formulas.pop(n, None)
         values.update(SHAFT_VALUES)
         sources.update(dict.fromkeys(SHAFT_VALUES, _SHAFT_SOURCE))
     if overrides is not None:
         ovr = _parse_overrides(overrides)
         _add_layer(values, sources, "--set", ovr, {n: "override" for n in ovr})
-    missing = [n for n in SPROCKET_NAMES if n not in values]
+        for n in ovr:
+            formulas.pop(n, None)
+            stated_numbers.pop(n, None)
+    missing = [n for n in SPROCKET_NAMES if n not in values and n not in formulas]
     if stated == "chain" and missing:  # only --drive chain gets here: a file is checked whole
         raise ParameterError(
             f"--drive chain: {where} has no sprocket geometry; missing {', '.join(missing)} "
             "(give them with --set or use a chain-drive set)"
         )
-    _apply_defaults(values, sources)
+    _apply_defaults(values, sources, formulas)
     if required is not None:
         required = list(required)
         for n in required:
@@ -774,7 +964,9 @@ def load_params(
             raise ParameterError(
                 f"{where}: missing parameters needed by the model: {', '.join(missing)}"
             )
-    return ParameterSet(values, sources)
+    return ParameterSet(
+        values, sources, formulas=formulas, disagreements=list(stated_numbers.items())
+    )
 
 
 def _add_layer(

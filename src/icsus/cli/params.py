@@ -34,14 +34,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     new = actions.add_parser(
         "new",
         help="write an annotated parameter file (TOML, or JSON by suffix)",
-        description="Write FILE with the values of a parameter set: every symbol with its "
+        description="Write FILE with everything of a parameter set: every symbol with its "
         "meaning, SI unit and the thesis equation it appears in (from the models' symbol table), "
-        "derived defaults and unset symbols as comments, and the provenance of every value in "
-        "[sources]. A FILE ending in .json gets the same values as JSON, without comments. An "
+        "the drive and sprockets, the seat, the values derived by a formula as formulas in "
+        "[derived] (so they follow what they are computed from when you edit the file), derived "
+        "defaults and unset symbols as comments, the provenance of every value in [sources] and "
+        "the [steering] linkage. The drive is the source's; --drive switches it, and the output "
+        "says so. A FILE ending in .json gets the same values as JSON, without comments. An "
         "existing FILE is replaced only with --force.",
         epilog="examples:\n"
         "  icsus params new my_bike.toml --from sport\n"
         "  icsus params new my_bike.toml --from sport --set 'k=80 N/mm' --set m=240\n"
+        "  icsus params new my_bike.toml --from sport --drive chain\n"
         "  icsus params new my_bike.json --from my_bike.toml\n" + EXIT_STATUS,
         formatter_class=HelpFormatter,
     )
@@ -62,7 +66,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         "check",
         help="validate a parameter file and report wheel rates, frequencies, anti-squat, balance",
         description="Validate FILE (TOML or JSON, or a built-in set name) as every command does, "
-        "then report: anti-squat and anti-dive; the interconnected layout's equilibrium condition "
+        "then report: which values are given, which derived by a formula of [derived] and which "
+        "are icsus defaults, and every number the file gives besides a formula that disagrees "
+        "with it (exit status 1); anti-squat and anti-dive (the whole machine's centre of "
+        "mass); the interconnected layout's equilibrium condition "
         "d1*L1/r1 = d2*L2/r2 with its residual pitching moment; and for each layout the file "
         "has values for (interconnected, conventional, hybrid; linear, rigid wheels) the wheel "
         "rates and the heave and pitch frequencies. --solve-balance NAME changes that one "
@@ -94,7 +101,9 @@ def _load(spec: str, overrides: list[str], drive: str | None = None):
     return load_param_spec(spec, overrides, drive=drive)
 
 
-def _write_params(path: str, ps, origin: str, argv: list[str], force: bool) -> None:
+def _write_params(
+    path: str, ps, origin: str, argv: list[str], force: bool, tables: dict | None = None
+) -> None:
     from ..checkup import template
     from ..formats import dumps_json
 
@@ -110,11 +119,15 @@ def _write_params(path: str, ps, origin: str, argv: list[str], force: bool) -> N
         skip = {n for n, s in ps.sources.items() if s.startswith("default:")}
         if ps.drive == "shaft":
             skip.update(SPROCKET_NAMES)
-        values = {n: v for n, v in ps.items() if n not in skip}
-        sources = {n: ps.sources[n] for n in values}
-        text = dumps_json({"drive": ps.drive, **values, "sources": sources})
+        formulas = {n: f.text for n, f in ps.formulas.items() if n not in skip}
+        values = {n: v for n, v in ps.items() if n not in skip and n not in formulas}
+        sources = {n: ps.sources[n] for n in (*values, *formulas)}
+        doc = {"drive": ps.drive, **values}
+        if formulas:
+            doc["derived"] = formulas
+        text = dumps_json({**doc, "sources": sources, **(tables or {})})
     else:
-        text = template(ps, origin, shlex.join(["icsus", *argv]))
+        text = template(ps, origin, shlex.join(["icsus", *argv]), tables)
     write_text_atomic(path, text)
 
 
@@ -126,22 +139,49 @@ def run_new(args: argparse.Namespace) -> int:
     path = args.file or args.out
     if not path:
         raise IcsusError("give the file to write, e.g. icsus params new my_bike.toml --from sport")
-    from ..checkup import new_set
+    from ..checkup import drive_switch, source_tables
 
-    ps = new_set(_load(args.params, args.overrides, args.drive), args.drive)
+    # the set is loaded with its own drive and switched by drive_switch, which says so (the
+    # loader's --drive chain would need the sprockets in the set)
+    base = _load(args.params, args.overrides)
+    ps, drive_note = drive_switch(base, args.drive)
+    tables = source_tables(args.params)
     origin = params_source(args.params, args.overrides)
-    _write_params(path, ps, origin, args.argv, args.force)
+    _write_params(path, ps, origin, args.argv, args.force, tables)
     if args.json:
-        emit_json({"out": path, "from": origin, "n_values": len(ps)})
+        emit_json(
+            {
+                "out": path,
+                "from": origin,
+                "n_values": len(ps),
+                "drive": ps.drive,
+                "drive_note": drive_note,
+                "derived": {n: f.text for n, f in ps.formulas.items()},
+                "tables": sorted(["sources", *tables, *(["derived"] if ps.formulas else [])]),
+            }
+        )
     elif not args.quiet:
-        print(f"wrote {path} ({len(ps)} values from {origin})")
+        copied = ", ".join(
+            f"[{t}]" for t in (*(["derived"] if ps.formulas else []), "sources", *tables)
+        )
+        print(f"wrote {path} ({len(ps)} values from {origin}; tables {copied})")
+        print(f"  {drive_note}")
+        if ps.formulas:
+            print(f"  derived by formula: {', '.join(ps.formulas)}")
         print(f"next: edit it, then `icsus params check {path}`")
     return 0
 
 
 def _record(ck, ps) -> dict:
+    from ..checkup import default_notes, formula_checks
+    from ..params import value_kinds
+
     return {
         "n_values": len(ps),
+        "values": value_kinds(ps),
+        "derived": {n: f.text for n, f in ps.formulas.items()},
+        "disagreements": formula_checks(ps),
+        "notes": default_notes(ps),
         "drive": ps.drive,
         "anti_squat_pct": ck.anti_squat_pct,
         "anti_dive_pct": ck.anti_dive_pct,
@@ -163,8 +203,23 @@ def _fmt(x: float | None, spec: str = ".4f") -> str:
 
 
 def _print(ck, ps, label: str) -> None:
-    derived = sum(1 for s in ps.sources.values() if s.startswith("default:"))
-    print(f"{label}: valid ({len(ps)} values, {derived} derived defaults)")
+    from ..checkup import default_notes, formula_checks
+    from ..params import value_kinds
+
+    kinds = value_kinds(ps)
+    print(
+        f"{label}: valid ({len(ps)} values: {len(kinds['given'])} given, "
+        f"{len(kinds['derived'])} derived by formula, {len(kinds['default'])} defaults)"
+    )
+    print(f"  given      {', '.join(kinds['given']) or '-'}")
+    for n in kinds["derived"]:
+        print(f"  derived    {n} = {ps.formulas[n].text} = {ps[n]:.6g}")
+    for n in kinds["default"]:
+        print(f"  default    {n} = {ps[n]:.6g}  ({ps.sources[n]})")
+    for line in formula_checks(ps):
+        print(f"  DISAGREES  {line}")
+    for line in default_notes(ps):
+        print(f"  note       {line}")
     if ps.drive == "chain":
         what = "the upper run from the sprocket geometry xs2, zs2, rs1, rs2 carries the pull"
     else:
@@ -209,6 +264,13 @@ def run_check(args: argparse.Namespace) -> int:
     ps = _load(args.file, args.overrides, args.drive)
     label = args.file
     record: dict = {"file": args.file}
+    if args.drive is not None:
+        own = _load(args.file, args.overrides).drive
+        record["drive_note"] = (
+            f"drive {ps.drive} by --drive (the file's own is {own})"
+            if own != ps.drive
+            else f"drive {ps.drive}, as the file's (--drive)"
+        )
     if args.solve_balance:
         before = ps[args.solve_balance] if args.solve_balance in ps else None
         ps = solve_balance(ps, args.solve_balance)
@@ -225,11 +287,12 @@ def run_check(args: argparse.Namespace) -> int:
         record["out"] = args.out
     ck = checkup(ps)
     record.update(_record(ck, ps))
+    status = 1 if record["disagreements"] else 0
     if args.quiet:
-        return 0
+        return status
     if args.json:
         emit_json(record)
-        return 0
+        return status
     if args.solve_balance:
         s = record["solved"]
         print(
@@ -238,4 +301,6 @@ def run_check(args: argparse.Namespace) -> int:
         )
         label = f"{args.file} with {s['name']} = {s['after']:.12g}"
     _print(ck, ps, label)
-    return 0
+    if "drive_note" in record:
+        print(f"  {record['drive_note']}")
+    return status
