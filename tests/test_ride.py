@@ -23,7 +23,9 @@ def half_car(ps, layout: str, wheels: str):
     Wheel stations at x = +L1 (front) and -L2; travel Dh_i = y_i - z_i with y1 = y - L1 theta,
     y2 = y + L2 theta (theta nose-down). The lever ratio beta_i = d_i/(l_i cos alpha_i) turns a
     spring compression delta into the force beta_i*F at the station. Returns a function of
-    s -> (outputs per unit front road height): yddot, thetaddot, R1, R2, Dh1, Dh2.
+    s -> (outputs per unit front road height): yddot, thetaddot, R1, R2, Dh1, Dh2. Each tyre
+    feels the road averaged over its contact patch L_i (``patch1``, ``patch2``; 0 when absent):
+    a moving average, whose Fourier transform is sin(pi n L)/(pi n L) at n = f/v cycles/m.
     """
     b1 = ps["d1"] / (ps["l1"] * math.cos(ps["alpha1"]))
     b2 = ps["d2"] / (ps["l2"] * math.cos(ps["alpha2"]))
@@ -42,10 +44,24 @@ def half_car(ps, layout: str, wheels: str):
     Mc = np.diag([ps["m"], ps["I"]])
     tau = L1 + L2
 
+    patches = [ps["patch1"] if "patch1" in ps else 0.0, ps["patch2"] if "patch2" in ps else 0.0]
+
+    def patch_gain(s, v, length):
+        x = (s / 2j).real * length / v  # pi n L with n = f/v
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(x == 0.0, 1.0, np.sin(x) / np.where(x == 0.0, 1.0, x))
+
     def response(s: np.ndarray, v: float):
         """Batched over the Laplace variables ``s`` (shape (n,)): direct solves, no state space."""
         s = np.asarray(s, dtype=complex)[:, None, None]
-        zr = np.stack([np.ones(s.shape[0]), np.exp(-s[:, 0, 0] * tau / v)], axis=-1)[..., None]
+        s0 = s[:, 0, 0]
+        zr = np.stack(
+            [
+                patch_gain(s0, v, patches[0]),
+                patch_gain(s0, v, patches[1]) * np.exp(-s0 * tau / v),
+            ],
+            axis=-1,
+        )[..., None]
         S = ks + s * cs  # (n, 2, 2)
         if wheels == "rigid":
             # chassis: Mc q'' = T^T P, P = -S (T q - zr)
@@ -117,11 +133,18 @@ SEATED_HYBRID = {"x_seat": 0.21, "z_seat": 0.35, "k1": 150e3, "c2": 12e3}  # a s
 )
 def test_spectral_matches_independent_half_car(layout, wheels, changes, road, v):
     ps = icsus.builtin("sport").with_values(**changes)
+    assert ps["patch1"] > 0 and ps["patch2"] > 0  # the built-in set rides on contact patches
     ref = reference_rms(ps, layout, wheels, road, v, n=40_001)
     res = ride_spectral(icsus.model(layout, wheels=wheels), ps, road, v)
     assert res.infinite == {}
+    if wheels == "rigid":  # a rigid wheel passes the road's velocity: refused, not reported
+        assert {"cg_accel", "seat_accel", "seat_accel_x"} <= set(res.refused)
+    else:  # tyred: the accelerations converge; at 31 m/s the DLC is the band edge's (refused)
+        assert not set(res.refused) & {"cg_accel", "seat_accel", "seat_wk_accel", "travel1"}
     for k, want in ref.items():
-        if want < 1e-9:  # no pitch response (interconnected): fore-aft is round-off on both sides
+        if k in res.refused:
+            assert math.isnan(res.rms[k]) and "not converged" in res.refused[k], k
+        elif want < 1e-9:  # no pitch response (interconnected): fore-aft is round-off on both sides
             assert res.rms[k] < 1e-9, k
         else:
             assert res.rms[k] == pytest.approx(want, rel=1e-5), k
@@ -140,10 +163,14 @@ def test_grid_converges_and_a_coarse_grid_would_not():
 
 def test_band_narrows_the_integral_and_psd_is_consistent():
     ps = icsus.builtin("sport")
-    m = icsus.model("conventional")
+    m = icsus.model("conventional", wheels="tyred")
     full = ride_spectral(m, ps, "C", 20.0)
     low = ride_spectral(m, ps, "C", 20.0, band=(0.5, 10.0))
-    assert low.rms["cg_accel"] < full.rms["cg_accel"]
+    # a 10 Hz edge cuts the wheel hop out of the loads and the Wk plateau out of the seat: the
+    # figures are the band edge's and are refused; on the default band nothing is
+    assert {"seat_wk_accel", "R1_dlc", "R2_dlc"} <= set(low.refused) and full.refused == {}
+    assert "from 10 to 100 Hz" in low.refused["seat_wk_accel"]
+    assert all(math.isnan(low.rms[k]) for k in low.refused)
     assert low.f[0] == 0.5 and low.f[-1] == pytest.approx(10.0)
     # the RMS is the integral of the reported PSD
     var = np.trapezoid(full.psd["seat_wk_accel"], full.f)
@@ -155,7 +182,8 @@ def test_band_narrows_the_integral_and_psd_is_consistent():
 
 
 def test_lift_probability_is_gaussian_tail():
-    res = ride_spectral(icsus.model("hybrid"), icsus.builtin("sport"), "D", 20.0)
+    res = ride_spectral("hybrid", icsus.builtin("sport"), "D", 20.0)
+    assert res.model == "hybrid (linear kinematics, tyred wheels)"  # a name rides tyred
     for i in ("1", "2"):
         dlc = res.rms[f"R{i}_dlc"]
         want = 0.5 * math.erfc(1.0 / dlc / math.sqrt(2.0))
@@ -169,7 +197,7 @@ def test_excited_rigid_body_mode_makes_travel_infinite(monkeypatch):
     import icsus.ride as ride_mod
 
     ps = icsus.builtin("sport")
-    m = icsus.model("interconnected")
+    m = icsus.model("interconnected", wheels="tyred")
     ss = linearize(m, ps)
     B = ss.B.copy()
     B[ss.state_names.index("thetadot"), ss.input_names.index("zr1")] = 50.0
@@ -219,7 +247,9 @@ def test_cli_json_and_out(tmp_path, capsys):
                  "--out", str(out)]) == 0  # fmt: skip
     data = json.loads(capsys.readouterr().out)
     assert set(RIDE_QUANTITIES) <= set(data["rms"])
-    ref = ride_spectral(icsus.model("hybrid"), icsus.builtin("sport"), "B", 15.0)
+    ref = ride_spectral(icsus.model("hybrid", wheels="tyred"), icsus.builtin("sport"), "B", 15.0)
+    assert data["model"] == ref.model and data["refused"] == {}
+    assert data["a_v"] == pytest.approx(ref.rms["a_v"], rel=1e-12) and data["comfort"]
     assert data["rms"]["seat_wk_accel"] == pytest.approx(ref.rms["seat_wk_accel"], rel=1e-12)
     import xarray as xr
 
@@ -273,7 +303,7 @@ def test_carpet_points_are_single_ride_runs(tmp_path):
 
     ps = icsus.builtin("sport")
     varies = [parse_vary("k1=120e3:240e3:2"), parse_vary("c2=10e3:20e3:3")]
-    ms = [icsus.model("conventional"), icsus.model("hybrid")]
+    ms = [icsus.model("conventional", wheels="tyred"), icsus.model("hybrid", wheels="tyred")]
     ds = ride_carpet(ms, ps, varies, "C", 20.0)
     assert ds["seat_wk_accel"].dims == ("layout", "k1", "c2")
     one = ride_spectral(ms[1], ps.with_values(k1=240e3, c2=15e3), "C", 20.0)
@@ -331,7 +361,8 @@ def test_cli_time_method_reports_vdv_and_stderr(capsys):
     data = json.loads(capsys.readouterr().out)
     assert data["method"] == "time" and data["rms"]["vdv_seat"] > 0
     assert data["grid"]["seeds"] == [0, 1] and data["stderr"]["seat_wk_accel"] > 0
-    spec = ride_spectral(icsus.model("conventional"), icsus.builtin("sport"), "C", 20.0)
+    spec = ride_spectral("conventional", icsus.builtin("sport"), "C", 20.0)
+    assert data["model"] == spec.model  # the CLI's default wheels are the API's: tyred
     assert data["rms"]["seat_wk_accel"] == pytest.approx(spec.rms["seat_wk_accel"], rel=0.1)
     assert main([*argv[:-1], "3"]) == 2
     assert "--duration 3 must lie in [10, 600] s" in capsys.readouterr().err

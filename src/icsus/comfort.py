@@ -17,7 +17,28 @@ __all__ = [
     "weight_signal",
     "weighted_rms",
     "comfort_label",
+    "COMFORT_K",
+    "CREST_FACTOR_LIMIT",
+    "MTVV_TAU_S",
+    "vector_sum",
+    "crest_factor",
+    "running_rms",
+    "mtvv",
 ]
+
+#: ISO 2631-1:1997 §8.2.2 (comfort, seated person, seat surface): the multiplying factors of the
+#: translational axes, kx = ky = kz = 1, with Wd on x and y and Wk on z. They enter the vibration
+#: total value a_v = (kx^2 awx^2 + ky^2 awy^2 + kz^2 awz^2)^(1/2) of §6.5. (The health
+#: evaluation of §7.2.2 uses kx = ky = 1.4 instead; these are the comfort values.)
+COMFORT_K: dict[str, float] = {"x": 1.0, "y": 1.0, "z": 1.0}
+
+#: ISO 2631-1:1997 §6.2.1: the basic (weighted RMS) evaluation method is normally sufficient for
+#: crest factors up to 9; above, the additional methods of §6.3 (running RMS/MTVV, VDV) apply.
+CREST_FACTOR_LIMIT = 9.0
+
+#: Integration time of the running RMS behind the MTVV, ISO 2631-1:1997 §6.3.1 (tau = 1 s
+#: recommended for the maximum transient vibration value) [s].
+MTVV_TAU_S = 1.0
 
 # ISO 2631-1:1997 Annex A band-limiting and weighting constants:
 # frequencies f1..f6 in Hz, quality factors Q4..Q6 dimensionless. ``None`` means no Hs factor.
@@ -268,3 +289,75 @@ def comfort_label(aw: float) -> str:
     if not math.isfinite(v) or v < 0.0:
         raise IcsusError(f"aw must be finite and >= 0 m/s^2, got {aw!r}")
     return " to ".join(label for lo, hi, label in _ANNEX_C if lo <= v < hi)
+
+
+def vector_sum(awx: float = 0.0, awy: float = 0.0, awz: float = 0.0) -> float:
+    """The vibration total value a_v of ISO 2631-1 §6.5 with the comfort factors :data:`COMFORT_K`.
+
+    Parameters
+    ----------
+    awx, awy, awz : float
+        Weighted RMS accelerations along the seat axes [m/s^2] (Wd on x and y, Wk on z), >= 0;
+        an axis the model does not move (y in a planar model) is 0.
+
+    Returns
+    -------
+    float
+        a_v = sqrt(kx^2 awx^2 + ky^2 awy^2 + kz^2 awz^2) [m/s^2].
+    """
+    total = 0.0
+    for axis, a in (("x", awx), ("y", awy), ("z", awz)):
+        v = float(a)
+        if not math.isfinite(v) or v < 0.0:
+            raise IcsusError(f"aw{axis} must be finite and >= 0 m/s^2, got {a!r}")
+        total += (COMFORT_K[axis] * v) ** 2
+    return math.sqrt(total)
+
+
+def crest_factor(aw: ArrayLike) -> float:
+    """Crest factor of a weighted acceleration record, ISO 2631-1 §6.2.1: max |aw(t)| / RMS(aw).
+
+    Parameters
+    ----------
+    aw : array_like
+        Frequency-weighted acceleration samples [m/s^2] over the measurement time, 1-D, finite,
+        not all zero.
+    """
+    x = _check_samples(aw)
+    rms = float(np.sqrt(np.mean(x * x)))
+    if rms == 0.0:
+        raise IcsusError("the crest factor of an all-zero record is undefined")
+    return float(np.max(np.abs(x))) / rms
+
+
+def running_rms(aw: ArrayLike, fs_hz: float, tau_s: float = MTVV_TAU_S) -> NDArray[np.float64]:
+    """Running RMS a_w(t0) = [(1/tau) integral_{t0-tau}^{t0} aw^2 dt]^(1/2), ISO 2631-1 eq. (2).
+
+    The linear integration of §6.3.1, evaluated on the samples: the mean of aw^2 over the last
+    round(tau fs) samples, for every t0 from the first full window on.
+
+    Parameters
+    ----------
+    aw : array_like
+        Weighted acceleration samples [m/s^2], 1-D, finite, at least one window long.
+    fs_hz : float
+        Sampling rate [Hz], > 0.
+    tau_s : float
+        Integration time [s], default 1 s.
+    """
+    x = _check_samples(aw)
+    fs, tau = float(fs_hz), float(tau_s)
+    if not (math.isfinite(fs) and fs > 0 and math.isfinite(tau) and tau > 0):
+        raise IcsusError(f"fs_hz {fs_hz!r} and tau_s {tau_s!r} must be finite and > 0")
+    n = int(round(tau * fs))
+    if n < 1 or n > x.size:
+        raise IcsusError(
+            f"a {tau:g} s window at {fs:g} Hz needs {n} samples; the record has {x.size}"
+        )
+    c = np.concatenate([[0.0], np.cumsum(x * x)])
+    return np.sqrt(np.maximum(c[n:] - c[:-n], 0.0) / n)
+
+
+def mtvv(aw: ArrayLike, fs_hz: float, tau_s: float = MTVV_TAU_S) -> float:
+    """Maximum transient vibration value, ISO 2631-1 eq. (3): the largest running RMS [m/s^2]."""
+    return float(np.max(running_rms(aw, fs_hz, tau_s)))

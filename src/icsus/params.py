@@ -130,6 +130,8 @@ _ROWS: tuple[tuple[str, ...], ...] = (
     ("zs2", "finite"),
     ("rs1", "nonnegative"),
     ("rs2", "positive"),
+    ("patch1", "nonnegative"),
+    ("patch2", "nonnegative"),
     ("Ft2", "finite", "input"),
     ("Fb1", "finite", "input"),
     ("Fb2", "finite", "input"),

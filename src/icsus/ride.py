@@ -15,18 +15,31 @@ from scipy import integrate
 from scipy import linalg as scipy_linalg
 from scipy.special import ndtr
 
-from .comfort import weight_signal, weighting_response
+from . import validity
+from .comfort import (
+    CREST_FACTOR_LIMIT,
+    MTVV_TAU_S,
+    comfort_label,
+    crest_factor,
+    mtvv,
+    vector_sum,
+    weight_signal,
+    weighting_response,
+)
 from .errors import IcsusError, ParameterError
 from .linear import StateSpace, frf, linearize
-from .maneuvers import maneuver
+from .maneuvers import InputSignals, Road, profile_spline
 from .model import Model
 from .model import model as load_model
 from .params import PARAMETER_SPECS
-from .road import ISO8608_CLASSES, road_psd
+from .road import ISO8608_CLASSES, envelope, envelope_gain, patch_lengths, road_psd
 
 __all__ = [
     "RIDE_QUANTITIES",
     "DEFAULT_BAND",
+    "DEFAULT_WHEELS",
+    "CONVERGENCE_RTOL",
+    "road_response",
     "FS_HZ",
     "RideResult",
     "seat_accelerations",
@@ -42,6 +55,14 @@ __all__ = [
 
 #: Default frequency band of the ride integrals [Hz] (ISO 2631-1 evaluates 0.5-80 Hz).
 DEFAULT_BAND = (0.5, 80.0)
+
+#: Wheel model of a ride analysis named by a string: tyred, the one whose figures converge with
+#: the band (a rigid wheel passes the road's velocity and acceleration to the chassis unfiltered).
+DEFAULT_WHEELS = "tyred"
+
+#: A reported RMS changes by less than this, relative, when the upper band edge moves to ten
+#: times its value; a quantity that changes by more is not reported (:attr:`RideResult.refused`).
+CONVERGENCE_RTOL = 0.01
 
 #: Sampling rate of the time method [Hz]: the digital Wk/Wd filters need > 200 Hz and are
 #: within 1.4 % of the analog weighting up to 80 Hz at 1000 Hz (see :func:`icsus.comfort.weight_signal`).
@@ -61,8 +82,11 @@ RIDE_QUANTITIES: dict[str, tuple[str, str]] = {
     "travel2": ("m", "rear suspension travel Dh2 (chassis above the wheel, extension positive)"),
 }
 
-# model outputs each quantity is built from
-_OUTPUTS = ("yddot", "thetaddot", "R1", "R2", "Dh1", "Dh2")
+#: a_v, the ISO 2631-1 vibration total value over the seat axes (not a PSD: a sum of two).
+_A_V = ("a_v", "m/s^2", "ISO 2631-1 vibration total value at the seat, comfort factors (x, y, z)")
+
+# model outputs each quantity is built from (theta for the small-angle check)
+_OUTPUTS = ("yddot", "thetaddot", "R1", "R2", "Dh1", "Dh2", "theta")
 _RTOL_GRID = (
     1e-6  # relative change of every RMS between two grid doublings that counts as converged
 )
@@ -166,9 +190,13 @@ class RideResult:
     band : (float, float)
         Frequency band of the integrals [Hz].
     rms : dict
-        :data:`RIDE_QUANTITIES` -> RMS (``inf`` where a rigid-body mode makes it unbounded).
+        :data:`RIDE_QUANTITIES` and ``a_v`` -> RMS (``inf`` where a rigid-body mode makes it
+        unbounded, NaN, JSON null, where it is refused for not converging with the band).
     infinite : dict
         Quantity -> the reason its RMS is infinite.
+    refused : dict
+        Quantity -> the one-line reason it is not reported: its RMS moves by more than
+        :data:`CONVERGENCE_RTOL` when the band's upper edge moves to ten times its value.
     static : dict
         ``R1_static``, ``R2_static`` [N].
     lift_probability : dict
@@ -186,6 +214,20 @@ class RideResult:
     vdv_seat : float or None
         Time method: mean Wk-weighted vibration dose value at the seat [m/s^1.75] over the kept
         record of ``grid["duration_s"] - grid["discard_s"]`` seconds.
+    patch : (float, float)
+        Contact-patch lengths ``patch1``, ``patch2`` the road went through [m] (0 = point contact).
+    comfort : str or None
+        ISO 2631-1 Annex C reaction to ``a_v`` (:func:`icsus.comfort.comfort_label`).
+    crest_factor, mtvv : float or None
+        Time method: mean over the seeds of the crest factor and of the MTVV (running RMS,
+        tau = 1 s) of the seat's Wk-weighted vertical acceleration (ISO 2631-1 §6.2.1, §6.3.1).
+    lift_fraction : dict
+        Time method: ``1``/``2`` -> fraction of the kept time the wheel load is below zero (a
+        unilateral tyre is off the road; a bilateral model's contact would pull).
+    notes : list of str
+        One-line caveats: crest factor above 9, a layout without pitch restraint.
+    warnings : list of ValidityWarning
+        :mod:`icsus.validity` warnings of the run.
     """
 
     model: str
@@ -202,32 +244,51 @@ class RideResult:
     grid: dict[str, Any]
     stderr: dict[str, float] = field(default_factory=dict)
     vdv_seat: float | None = None
+    refused: dict[str, str] = field(default_factory=dict)
+    patch: tuple[float, float] = (0.0, 0.0)
+    comfort: str | None = None
+    crest_factor: float | None = None
+    mtvv: float | None = None
+    lift_fraction: dict[str, float] = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+    warnings: list[validity.ValidityWarning] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready summary (infinite values as the string ``"inf"`` with their reason)."""
+        """JSON-ready summary (infinite values as the string ``"inf"`` with their reason,
+        refused ones as null with theirs)."""
 
-        def num(v: float) -> float | str | None:
-            if math.isnan(v):
+        def num(v: float | None) -> float | str | None:
+            if v is None or math.isnan(v):
                 return None
             return "inf" if math.isinf(v) else float(v)
 
         rms = {k: num(v) for k, v in self.rms.items()}
         if self.vdv_seat is not None:
             rms["vdv_seat"] = float(self.vdv_seat)
+        time = self.method == "time"
         return {
             "model": self.model,
             "method": self.method,
             "road_class": self.road_class,
             "speed_mps": self.speed,
             "band_hz": list(self.band),
+            "patch_m": {"1": self.patch[0], "2": self.patch[1]},
             "rms": rms,
             "units": {k: u for k, (u, _) in RIDE_QUANTITIES.items()}
+            | {_A_V[0]: _A_V[1]}
             | ({"vdv_seat": "m/s^1.75"} if self.vdv_seat is not None else {}),
+            "a_v": num(self.rms.get("a_v")),
+            "comfort": self.comfort,
+            **({"crest_factor": num(self.crest_factor), "mtvv": num(self.mtvv)} if time else {}),
+            **({"lift_fraction": dict(self.lift_fraction)} if time else {}),
             "infinite": dict(self.infinite),
+            "refused": dict(self.refused),
             "static": dict(self.static),
             "lift_probability": {k: num(v) for k, v in self.lift_probability.items()},
             "grid": dict(self.grid),
             "stderr": dict(self.stderr),
+            "notes": list(self.notes),
+            "warnings": validity.as_json(self.warnings),
         }
 
     def to_xarray(self):
@@ -253,6 +314,7 @@ class RideResult:
         )
         for k, v in self.rms.items():
             ds.attrs[f"rms_{k}"] = float(v)
+        ds.attrs["patch_m"] = list(self.patch)
         if self.vdv_seat is not None:
             ds.attrs["vdv_seat"] = float(self.vdv_seat)
         return ds
@@ -270,7 +332,7 @@ class RideResult:
             fig, axes = pl.figure(1, len(groups), squeeze=False, figsize=(15, 4))
             for ax, (title, names) in zip(axes[0], groups, strict=True):
                 for k in names:
-                    if k in self.psd and not math.isinf(self.rms[k]):
+                    if k in self.psd and math.isfinite(self.rms[k]):
                         ax.loglog(self.f, self.psd[k], label=f"{k}: RMS {self.rms[k]:.3g}")
                 ax.set_xlabel(pl.axis_label("frequency f", "Hz"))
                 ax.set_ylabel(f"PSD [({RIDE_QUANTITIES[names[0]][0]})^2/Hz]")
@@ -310,12 +372,48 @@ def _quantities(
     }
 
 
+def road_response(
+    ss: StateSpace,
+    params: Mapping[str, float],
+    f: Any,
+    v: float,
+    outputs: Sequence[str] = _OUTPUTS,
+) -> dict[str, np.ndarray]:
+    """Complex responses of model outputs to the road height under the front wheel, each tyre
+    seeing the road through its contact patch.
+
+    H_o(f) = H_o,zr1(f) P1(f/v) + H_o,zr2(f) P2(f/v) exp(-j 2 pi f (L1+L2)/v), where H_o,zri is
+    the response to the road under wheel i (with its rate s zr_i) and Pi the contact-patch gain
+    :func:`icsus.road.envelope_gain` of length ``patch_i`` (1 for point contact): the rear
+    wheel meets the front's road (L1+L2)/v later, each tyre averaging it over its own patch.
+
+    Parameters
+    ----------
+    ss : StateSpace
+        The linearized model (:func:`icsus.linear.linearize`).
+    params : mapping
+        Its parameter set (``L1``, ``L2``; ``patch1``, ``patch2`` when given).
+    f : array_like
+        Frequencies [Hz], > 0.
+    v : float
+        Speed [m/s], > 0.
+    outputs : sequence of str
+        Model outputs (or states) to return.
+    """
+    f = np.asarray(f, dtype=float)
+    p1, p2 = patch_lengths(params)
+    res = frf(ss, params, ["zr1", "zr2"], list(outputs), f)
+    tau = (float(params["L1"]) + float(params["L2"])) / v
+    g1 = envelope_gain(f / v, p1)
+    g2 = envelope_gain(f / v, p2) * np.exp(-2j * np.pi * f * tau)
+    return {o: res(o, "zr1") * g1 + res(o, "zr2") * g2 for o in outputs}
+
+
 def _transfer(
     ss: StateSpace, params: Mapping[str, float], f: np.ndarray, v: float
 ) -> dict[str, np.ndarray]:
     """Complex responses of every ride quantity to the road height under the front wheel."""
-    res = frf(ss, params, ["road"], list(_OUTPUTS), f, v=v)
-    h = {o: res(o, "road") for o in _OUTPUTS}
+    h = road_response(ss, params, f, v)
     wk, wd = weighting_response(f, "Wk"), weighting_response(f, "Wd")
     return _quantities(h, params, _static_loads(ss), wk, wd)
 
@@ -377,8 +475,86 @@ def _unbounded(ss: StateSpace, params: Mapping[str, float], v: float) -> dict[st
     return out
 
 
+_ACCELERATIONS = ("cg_accel", "seat_accel", "seat_wk_accel", "seat_accel_x", "seat_wd_accel_x")
+
+
+def _unconverged(
+    m: Model,
+    ss: StateSpace,
+    params: Mapping[str, float],
+    v: float,
+    band: tuple[float, float],
+    skip: Mapping[str, str],
+) -> dict[str, str]:
+    """Quantities whose RMS is set by the band's upper edge: they are refused, not reported.
+
+    The RMS over [lo, hi] is compared with the RMS over [lo, 10 hi] (Simpson in ln f on 4097
+    points each side of hi); a change above :data:`CONVERGENCE_RTOL` means the figure is the
+    band edge's, not the bike's. The same test decides for the spectral and the time method
+    (which cannot reach beyond its sampling rate's Nyquist frequency).
+    """
+    lo, hi = band
+    far = 10.0 * hi
+    parts = []
+    for a, b in ((lo, hi), (hi, far)):
+        f = np.geomspace(a, b, 4097)
+        gz = road_psd(f / v, "A") / v  # the class scales every quantity alike
+        parts.append(
+            {
+                k: float(integrate.simpson(np.abs(h) ** 2 * gz * f, x=np.log(f)))
+                for k, h in _transfer(ss, params, f, v).items()
+            }
+        )
+    inside, tail = parts
+    p1, p2 = patch_lengths(params)
+    out = {}
+    for k, var in inside.items():
+        if k in skip or not var > 0:
+            continue
+        change = math.sqrt(1.0 + tail[k] / var) - 1.0
+        if change <= CONVERGENCE_RTOL:
+            continue
+        why = (
+            f"not converged: its RMS grows by {change:.1%} when the band's upper edge moves "
+            f"from {hi:g} to {far:g} Hz, so the figure is the band edge's"
+        )
+        if m.wheels == "rigid":
+            what = "acceleration" if k in _ACCELERATIONS else "velocity"
+            why += (
+                f" (a rigid wheel passes the road's {what} to the chassis unfiltered; "
+                "use --wheels tyred)"
+            )
+        elif p1 == 0.0 or p2 == 0.0:
+            why += " (a point contact passes the road's white velocity; give patch1, patch2)"
+        out[k] = why
+    return out
+
+
+def _pitch_free(ss: StateSpace) -> bool:
+    """Whether the linearization has a rigid pitch mode: an eigenvalue 0 whose eigenvector is
+    pitch more than heave (zero pitch stiffness, the single interconnection spring)."""
+    eig, vec = np.linalg.eig(ss.A)
+    scale = max(1.0, float(np.max(np.abs(eig))))
+    names = list(ss.state_names)
+    if "theta" not in names or "y" not in names:
+        return False
+    it, iy = names.index("theta"), names.index("y")
+    for k in np.flatnonzero(np.abs(eig) < 1e-9 * scale):
+        x = np.abs(vec[:, k])
+        if x[it] > x[iy]:
+            return True
+    return False
+
+
+PITCH_FREE_NOTE = (
+    "this layout has zero pitch stiffness (a rigid pitch mode): its comfort figures belong to "
+    "a machine with no pitch restraint, which any traction, brake or rider moment sends into "
+    "unbounded pitch"
+)
+
+
 def _lift(dlc: float) -> float:
-    if math.isinf(dlc):
+    if not math.isfinite(dlc):
         return math.nan
     return float(ndtr(-1.0 / dlc)) if dlc > 0 else 0.0
 
@@ -394,19 +570,46 @@ class _Case:
     ss: StateSpace
     static: dict[str, float]
     infinite: dict[str, str]
+    refused: dict[str, str]
+    patch: tuple[float, float]
 
     @classmethod
     def of(cls, model, params, road_class, speed, band) -> _Case:
-        m = load_model(model) if isinstance(model, str) else model
+        m = load_model(model, wheels=DEFAULT_WHEELS) if isinstance(model, str) else model
         rc, v, b = _road_class(road_class), _speed(speed), _band(band)
         _seat(params)
+        patch = patch_lengths(params)
         ss = linearize(m, params)
-        return cls(m, rc, v, b, ss, _static_loads(ss), _unbounded(ss, params, v))
+        infinite = _unbounded(ss, params, v)
+        refused = _unconverged(m, ss, params, v, b, infinite)
+        return cls(m, rc, v, b, ss, _static_loads(ss), infinite, refused, patch)
 
-    def result(self, method: str, rms: dict[str, float], f, psd, grid, **extra) -> RideResult:
+    def result(
+        self, method: str, rms: dict[str, float], f, psd, grid, *, params, theta_rms=None, **extra
+    ) -> RideResult:
         rms = dict(rms)
         for k in self.infinite:
             rms[k] = math.inf
+        for k in self.refused:
+            rms[k] = math.nan
+        if "a_v" not in rms:
+            x, z = rms["seat_wd_accel_x"], rms["seat_wk_accel"]
+            rms["a_v"] = (
+                vector_sum(awx=x, awz=z) if math.isfinite(x) and math.isfinite(z) else x + z
+            )
+        a_v = rms["a_v"]
+        notes = list(extra.pop("notes", []))
+        if _pitch_free(self.ss):
+            notes.append(PITCH_FREE_NOTE)
+        warnings = list(extra.pop("warnings", []))
+        spectral = method == "spectral"  # the time method checks its histories instead
+        warnings += validity.check_statistics(
+            self.model,
+            params,
+            dlc={i: rms[f"R{i}_dlc"] for i in ("1", "2")},
+            travel_rms={i: rms[f"travel{i}"] for i in ("1", "2")} if spectral else None,
+            theta_rms=theta_rms if spectral else None,
+        )
         return RideResult(
             model=_label(self.model),
             method=method,
@@ -420,6 +623,11 @@ class _Case:
             f=f,
             psd=psd,
             grid=grid,
+            refused=dict(self.refused),
+            patch=self.patch,
+            comfort=comfort_label(a_v) if math.isfinite(a_v) else None,
+            notes=notes,
+            warnings=validity.merge(warnings),
             **extra,
         )
 
@@ -435,17 +643,23 @@ def ride_spectral(
     """RMS ride figures from the road PSD through the frequency response of the linearized model.
 
     For each quantity q with response H_q(f) to the road height under the front wheel (the rear
-    wheel sees it (L1+L2)/v later), the one-sided PSD is |H_q|^2 Gz(f) with Gz(f) = Gd(f/v)/v,
-    and RMS^2 is its integral over ``band``. The integral is Simpson's rule in ln f on a
-    log-spaced grid, doubled from 513 points until no RMS changes by more than 1e-6 relative.
+    wheel sees it (L1+L2)/v later, each tyre through its contact patch, :func:`road_response`),
+    the one-sided PSD is |H_q|^2 Gz(f) with Gz(f) = Gd(f/v)/v, and RMS^2 is its integral over
+    ``band``. The integral is Simpson's rule in ln f on a log-spaced grid, doubled from 513
+    points until no RMS changes by more than 1e-6 relative. A quantity whose RMS still moves by
+    more than :data:`CONVERGENCE_RTOL` with the band's upper edge is refused
+    (:attr:`RideResult.refused`); ``a_v`` is the ISO 2631-1 vector sum of the seat's Wd (x)
+    and Wk (z) figures, with its Annex C comfort reading.
 
     Parameters
     ----------
     model : Model or str
-        A generated model (a name means linear kinematics, rigid wheels); linearized about its
-        static equilibrium (refused with :class:`icsus.errors.EquilibriumError` when it has none).
+        A generated model (a name means linear kinematics, :data:`DEFAULT_WHEELS` wheels);
+        linearized about its static equilibrium (refused with
+        :class:`icsus.errors.EquilibriumError` when it has none).
     params : mapping
-        Parameter set (SI) with the seat point ``x_seat``, ``z_seat`` [m].
+        Parameter set (SI) with the seat point ``x_seat``, ``z_seat`` [m] and the contact
+        patches ``patch1``, ``patch2`` [m] (absent: point contact).
     road_class : {"A", ..., "H"}
         ISO 8608 class.
     speed : float
@@ -480,7 +694,48 @@ def ride_spectral(
             break
     else:
         raise IcsusError(f"the ride integrals did not converge on {n} points (change {change:.2g})")
-    return case.result("spectral", rms, f, psd, {"n": n, "rel_change": change})
+    h = road_response(ss, params, f, v, ["theta"])["theta"]
+    theta_rms = math.sqrt(integrate.simpson(np.abs(h) ** 2 * psd["road"] * f, x=np.log(f)))
+    return case.result(
+        "spectral", rms, f, psd, {"n": n, "rel_change": change}, params=params, theta_rms=theta_rms
+    )
+
+
+@dataclass(frozen=True)
+class _PatchRoad(Road):
+    """The ``road`` manoeuvre with each tyre riding its contact-patch average of the profile.
+
+    Wheel i feels :func:`icsus.road.envelope` of the profile over ``patch_i`` (the spectral
+    method's :func:`icsus.road.envelope_gain`, one definition); the profile is generated
+    max(patch1, patch2) longer so that both windows lie on it from t = 0.
+    """
+
+    patch1: float = 0.0
+    patch2: float = 0.0
+
+    def validate(self) -> None:
+        super().validate()
+        patch_lengths({"patch1": self.patch1, "patch2": self.patch2})
+
+    def prepare(self, params: Mapping[str, float], duration: float) -> InputSignals:
+        import casadi as ca
+
+        wb = float(params["L1"]) + float(params["L2"])
+        v = float(self.v)
+        pad = max(float(self.patch1), float(self.patch2))
+        x, z = self.profile(v * duration + wb + 1.0 + pad)
+        front = profile_spline(x, envelope(x, z, float(self.patch1)))
+        rear = profile_spline(x, envelope(x, z, float(self.patch2)))
+        t = ca.MX.sym("t")
+        z1, z2 = front(0.5 * pad + wb + v * t), rear(0.5 * pad + v * t)
+        u = ca.vertcat(z1, z2, ca.jacobian(z1, t), ca.jacobian(z2, t))
+        return InputSignals(
+            names=("zr1", "zr2", "zr1dot", "zr2dot"),
+            function=ca.Function("u_of_t", [t], [u], ["t"], ["u"]),
+            breakpoints=(),
+            description=f"ISO 8608 class {self.cls.upper()} road at {v:g} m/s, seed "
+            f"{int(self.seed)}, contact patches {self.patch1:g}/{self.patch2:g} m",
+        )
 
 
 def ride_time(
@@ -498,10 +753,14 @@ def ride_time(
     """The ride figures of :func:`ride_spectral` from seeded time-domain runs on random roads.
 
     Each seed is one run of the ``road`` manoeuvre (an ISO 8608 profile of the class with its
-    spatial band set to ``band``/v) through :func:`icsus.simulate.simulate`, sampled at
-    :data:`FS_HZ`; the first ``discard`` seconds (start-up and weighting-filter transients) are
-    dropped. RMS values are the means over the seeds, with their standard errors in
-    ``stderr``; the PSD is the mean Welch periodogram.
+    spatial band set to ``band``/v, each tyre riding its contact-patch average of it) through
+    :func:`icsus.simulate.simulate`, sampled at :data:`FS_HZ`; the first ``discard`` seconds
+    (start-up and weighting-filter transients) are dropped. RMS values are the means over the
+    seeds, with their standard errors in ``stderr``; the PSD is the mean Welch periodogram.
+    The ISO 2631-1 figures of the seat's Wk record are added: ``a_v`` per seed, the crest
+    factor and the MTVV (1 s running RMS), and per wheel the fraction of the kept time its load
+    is below zero (``lift_fraction``). Every seed's histories go through
+    :func:`icsus.validity.check_time_history`.
 
     Parameters
     ----------
@@ -537,11 +796,26 @@ def ride_time(
     from scipy import signal
 
     runs: list[dict[str, float]] = []
-    vdvs, psds = [], []
+    vdvs, psds, crests, mtvvs, warnings = [], [], [], [], []
+    lifts: dict[str, list[float]] = {"1": [], "2": []}
+    p1, p2 = case.patch
+    if duration - discard < MTVV_TAU_S:
+        raise IcsusError(
+            f"the kept record of {duration - discard:g} s is shorter than the MTVV's "
+            f"{MTVV_TAU_S:g} s window; lengthen duration or shorten discard"
+        )
     for seed in seeds:
-        man = maneuver("road", cls=cls, v=v, seed=seed, dx=dx, n_min=lo / v, n_max=hi / v)
+        man = _PatchRoad(
+            cls=cls, v=v, seed=seed, dx=dx, n_min=lo / v, n_max=hi / v, patch1=p1, patch2=p2
+        )
         res = simulate(m, params, man, duration=duration, dt=1.0 / FS_HZ)
         keep = res.t >= discard - 1e-9
+        warnings += validity.check_time_history(
+            m,
+            params,
+            {n: res[n][keep] for n in ("R1", "R2", "Dh1", "Dh2", "theta")},
+            static={n: float(case.ss.y0[case.ss.output_names.index(n)]) for n in ("Dh1", "Dh2")},
+        )
         seat, seat_x = seat_accelerations(params, res["yddot"], res["thetaddot"])
         sig = {
             "cg_accel": res["yddot"],
@@ -556,24 +830,52 @@ def ride_time(
         }
         kept = {k: s[keep] for k, s in sig.items()}
         runs.append({k: float(np.sqrt(np.mean(s * s))) for k, s in kept.items()})
+        runs[-1]["a_v"] = vector_sum(awx=runs[-1]["seat_wd_accel_x"], awz=runs[-1]["seat_wk_accel"])
         aw = kept["seat_wk_accel"]
         vdvs.append(float((np.sum(aw**4) / FS_HZ) ** 0.25))
+        crests.append(crest_factor(aw))
+        mtvvs.append(mtvv(aw, FS_HZ))
+        for i in ("1", "2"):
+            lifts[i].append(float(np.mean(res[f"R{i}"][keep] < 0.0)))
         fw, spectra = None, {}
         for k, s in kept.items():
             fw, spectra[k] = signal.welch(s, fs=FS_HZ, nperseg=min(s.size, 4096))
         psds.append(spectra)
-    rms = {k: float(np.mean([r[k] for r in runs])) for k in RIDE_QUANTITIES}
+    names = (*RIDE_QUANTITIES, "a_v")
+    rms = {k: float(np.mean([r[k] for r in runs])) for k in names}
     n = len(runs)
     stderr = {
         k: (float(np.std([r[k] for r in runs], ddof=1) / math.sqrt(n)) if n > 1 else math.nan)
-        for k in RIDE_QUANTITIES
+        for k in names
+        if k not in case.refused
     }
+    cf, mv = float(np.mean(crests)), float(np.mean(mtvvs))
+    notes = []
+    if cf > CREST_FACTOR_LIMIT:
+        notes.append(
+            f"crest factor {cf:.3g} > {CREST_FACTOR_LIMIT:g}: the basic (weighted RMS) method of "
+            "ISO 2631-1 §6.2 does not apply; judge by the MTVV or the VDV (§6.3)"
+        )
+    if "seat_wk_accel" in case.refused:
+        cf = mv = math.nan
     sel = (fw >= lo) & (fw <= hi)
     psd = {k: np.mean([p[k] for p in psds], axis=0)[sel] for k in RIDE_QUANTITIES}
     psd["road"] = road_temporal_psd(fw[sel], cls, v)
     grid = {"seeds": seeds, "duration_s": duration, "discard_s": discard, "fs_hz": FS_HZ}
     return case.result(
-        "time", rms, fw[sel], psd, grid, stderr=stderr, vdv_seat=float(np.mean(vdvs))
+        "time",
+        rms,
+        fw[sel],
+        psd,
+        grid,
+        params=params,
+        stderr=stderr,
+        vdv_seat=float(np.mean(vdvs)) if "seat_wk_accel" not in case.refused else None,
+        crest_factor=cf,
+        mtvv=mv,
+        lift_fraction={i: float(np.mean(fr)) for i, fr in lifts.items()},
+        notes=notes,
+        warnings=warnings,
     )
 
 

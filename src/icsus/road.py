@@ -9,9 +9,9 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import CubicSpline, make_interp_spline
 
-from icsus.errors import ManeuverError
+from icsus.errors import ManeuverError, ParameterError
 
 __all__ = [
     "ISO8608_CLASSES",
@@ -23,6 +23,9 @@ __all__ = [
     "iso8608_profile",
     "half_sine_bump",
     "bump_input",
+    "envelope_gain",
+    "envelope",
+    "patch_lengths",
 ]
 
 # ISO 8608 road classes: geometric-mean displacement PSD Gd(n0) in m^3 (class limits are the
@@ -345,3 +348,104 @@ def bump_input(
     xf = v * (t - t0)
     xr = xf - wb
     return RoadSignals(z(xf), z(xr), v * dzdx(xf), v * dzdx(xr))
+
+
+# --- tyre enveloping: the contact patch as a moving average of the road -------------------------
+
+
+def patch_lengths(params) -> tuple[float, float]:
+    """The contact-patch lengths ``patch1``, ``patch2`` [m] of a parameter set (0 when absent).
+
+    A set without the keys rides on point contacts, as before they existed; a negative or
+    non-finite length is refused naming the key (the parameter pipeline refuses it on loading;
+    this guards mappings built by hand).
+    """
+    out = []
+    for name in ("patch1", "patch2"):
+        v = params[name] if name in params else 0.0
+        try:
+            v = float(v)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{name} = {v!r} must be a length in m") from None
+        if not math.isfinite(v) or v < 0.0:
+            raise ParameterError(f"{name} = {v!r} m must be >= 0 (0 = point contact)")
+        out.append(v)
+    return out[0], out[1]
+
+
+def envelope_gain(n: ArrayLike, patch_m: float) -> NDArray[np.float64]:
+    """Gain of the contact-patch filter at spatial frequency ``n``: sinc(n L) = sin(pi n L)/(pi n L).
+
+    The tyre is taken to respond to the road averaged over its contact length L, centred on the
+    contact point (:func:`envelope`): the rectangular, single-length form of the enveloping
+    filters of Beres, "Linear models of tyre enveloping properties", Int. J. Vehicle Design 8
+    (1987) 485-503, and of the effective road of Schmeitz (PhD thesis, TU Delft, 2004). Its
+    Fourier transform is the real, zero-phase gain returned here; in wavenumber k = 2 pi n it
+    is sin(k L/2)/(k L/2), so a road PSD passes as Gd(n) sinc^2(n L). The first zero is at the
+    wavelength L; above 1/L the gain falls as 1/(pi n L), which is what makes the tyre damper's
+    share of the wheel load converge (the road velocity of ISO 8608 is white).
+
+    Parameters
+    ----------
+    n : array_like
+        Spatial frequency [cycles/m], finite.
+    patch_m : float
+        Contact-patch length L [m], >= 0; 0 is point contact (gain 1).
+
+    Returns
+    -------
+    numpy.ndarray
+        The dimensionless gain, the shape of ``n``.
+    """
+    length = _number("patch_m", patch_m, "m")
+    if length < 0.0:
+        raise ManeuverError(f"patch_m must be >= 0 m (0 = point contact), got {patch_m!r}")
+    return np.sinc(_finite_array("n", n) * length)
+
+
+def envelope(x_m: ArrayLike, z_m: ArrayLike, patch_m: float) -> NDArray[np.float64]:
+    """The road a tyre of contact length L feels: the moving average of the profile over L.
+
+    z_eff(x) = (1/L) * integral of z over [x - L/2, x + L/2], with z the cubic (not-a-knot)
+    spline through the samples, integrated exactly by its antiderivative Z:
+    z_eff = (Z(x + L/2) - Z(x - L/2))/L. On a sinusoid of spatial frequency n this is the
+    sinusoid times :func:`envelope_gain` (the spectral method's filter; one definition).
+    Within L/2 of either end the window is shortened to what the profile holds (centred on the
+    samples it has), so give the profile L/2 of margin where the ends matter.
+
+    Parameters
+    ----------
+    x_m : array_like
+        Positions [m], 1-D, strictly increasing, at least 4 points.
+    z_m : array_like
+        Heights [m] at ``x_m``.
+    patch_m : float
+        Contact-patch length L [m], >= 0; 0 returns ``z_m`` unchanged.
+
+    Returns
+    -------
+    numpy.ndarray
+        z_eff [m] at ``x_m``.
+    """
+    x = _finite_array("x_m", x_m)
+    z = _finite_array("z_m", z_m)
+    length = _number("patch_m", patch_m, "m")
+    if length < 0.0:
+        raise ManeuverError(f"patch_m must be >= 0 m (0 = point contact), got {patch_m!r}")
+    if x.ndim != 1 or x.size < 4 or z.shape != x.shape:
+        raise ManeuverError("x_m and z_m must be 1-D of one shape with at least 4 points")
+    if np.any(np.diff(x) <= 0.0):
+        raise ManeuverError("x_m must be strictly increasing")
+    if length == 0.0:
+        return z.copy()
+    antiderivative = make_interp_spline(x, z, k=3).antiderivative()
+    half = 0.5 * length
+    lo = np.maximum(x - half, x[0])
+    hi = np.minimum(x + half, x[-1])
+    half_width = np.minimum(x - lo, hi - x)  # centred window, shortened at the ends
+    lo, hi = x - half_width, x + half_width
+    width = hi - lo
+    out = z.copy()
+    inside = width > 0.0
+    out[inside] = (antiderivative(hi[inside]) - antiderivative(lo[inside])) / width[inside]
+    return out

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import linear as _lin
+from .. import validity
 from ..errors import IcsusError, SimulationError
 from .common import (
     EXIT_STATUS,
@@ -33,7 +34,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Linearize the model at static equilibrium by CasADi AD and print the frequency "
         "response magnitudes: the peak of each output/input pair and its frequency. Road inputs "
         "(zr1, zr2, road) carry their rate zr_dot = s*zr; 'road' drives both wheels from one profile, "
-        "the rear delayed by (L1+L2)/v when --v is given.",
+        "the rear delayed by (L1+L2)/v when --v is given. Validity warnings of the linearization "
+        "point (a negative static wheel load in a bilateral model, a static pitch beyond the "
+        "small-angle bound) go to stderr, one line per kind, and into the JSON 'warnings' list.",
         epilog="examples:\n"
         "  icsus frf --model conventional --input road --output y --output theta --output R1 --v 20\n"
         "  icsus frf --model interconnected --input Ft2 --input Fb1 --output theta --fmin 0.2 --out out/frf\n"
@@ -126,7 +129,9 @@ def run(args: argparse.Namespace) -> int:
         )
     if args.v is not None and not (math.isfinite(args.v) and 0 <= args.v <= 1000):
         raise IcsusError(f"--v {args.v} must be a speed between 0 and 1000 m/s")
-    res = _lin.frf(m, ps, inputs, outputs, f, v=args.v)
+    ss = _lin.linearize(m, ps)
+    warnings = validity.check_operating_point(m, ps, ss)
+    res = _lin.frf(ss, ps, inputs, outputs, f, v=args.v)
     if not all(np.all(np.isfinite(res(o, n))) for o in res.outputs for n in res.inputs):
         raise SimulationError("the frequency response is not finite on this band")
     peaks = []
@@ -153,10 +158,19 @@ def run(args: argparse.Namespace) -> int:
                 folder / "bode.png",
                 title=f"{m.name}: frequency response (parameters {args.params})",
             )
+    validity.emit(warnings)
     if args.quiet:
         return 0
     if args.json:
-        emit_json({"model": m.name, "params": args.params, "v": args.v, "peaks": peaks})
+        emit_json(
+            {
+                "model": m.name,
+                "params": args.params,
+                "v": args.v,
+                "peaks": peaks,
+                "warnings": validity.as_json(warnings),
+            }
+        )
         return 0
     print(
         f"{m.name} ({m.kinematics} kinematics, {m.wheels} wheels), parameters {args.params}, "

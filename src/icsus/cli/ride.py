@@ -6,6 +6,7 @@ import argparse
 import math
 
 from .. import ride as _ride
+from .. import validity
 from ..errors import IcsusError
 from .common import (
     EXIT_STATUS,
@@ -31,8 +32,16 @@ def register(sub: argparse._SubParsersAction) -> None:
         "(L1+L2)/v later), integrated over a band. Reports RMS heave acceleration at the centre of "
         "mass, vertical and fore-aft acceleration at the seat (x_seat, z_seat; unweighted, Wk and "
         "Wd weighted), the dynamic load coefficient sigma(R_i)/R_i,static with the Gaussian "
-        "probability of wheel lift, and RMS suspension travel. --method time runs the same "
-        "quantities from seeded time-domain realizations of the road (and adds the VDV).",
+        "probability of wheel lift, and RMS suspension travel, with the ISO 2631-1 vibration total "
+        "value a_v of the seat (Wd on x, Wk on z, comfort factors 1) and its Annex C comfort "
+        "reading. The wheels are tyred by default and each tyre feels the road averaged over its "
+        "contact patch (patch1, patch2 in m; 0 is point contact). A figure that moves by more "
+        "than 1 % when the band's upper edge moves to ten times its value is refused, with the "
+        "reason (a rigid wheel passes the road's velocity unfiltered). --method time runs the "
+        "same quantities from seeded time-domain realizations of the road and adds the VDV, the "
+        "crest factor, the MTVV and the fraction of time each wheel load is below zero. "
+        "Validity warnings (lift-off, travel past the stroke, large pitch) go to stderr, one line "
+        "per kind, and into the JSON 'warnings' list; the exit status stays 0.",
         epilog="examples:\n"
         "  icsus ride --model hybrid --road-class C --speed 20\n"
         "  icsus ride --model conventional --wheels tyred --road-class D --speed 25 --json\n"
@@ -44,6 +53,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         formatter_class=HelpFormatter,
     )
     add_model_options(p)
+    for action in p._actions:  # ride's figures converge with the band on tyres only
+        if action.dest == "wheels":
+            action.default = _ride.DEFAULT_WHEELS
+            action.help = (
+                "tyred (default: unsprung masses on tyres, whose ride figures converge with the "
+                "band) or rigid wheels as in the thesis"
+            )
     add_param_options(p)
     g = p.add_argument_group("road and method")
     g.add_argument(
@@ -101,6 +117,8 @@ def parse_band(text: str | None) -> tuple[float, float]:
 
 
 def _fmt(v: float) -> str:
+    if math.isnan(v):
+        return "refused"
     return "inf" if math.isinf(v) else f"{v:.5g}"
 
 
@@ -126,6 +144,7 @@ def run(args: argparse.Namespace) -> int:
         with out.staging() as folder:
             save_dataset(res.to_xarray(), folder / "ride.nc")
             res.plot(folder / "ride_psd.png")
+    validity.emit(res.warnings)
     if args.quiet:
         return 0
     summary = res.to_dict()
@@ -135,25 +154,40 @@ def run(args: argparse.Namespace) -> int:
         return 0
     print(
         f"{res.model}, parameters {args.params}: ISO 8608 class {res.road_class} at "
-        f"{res.speed:g} m/s, {res.band[0]:g}-{res.band[1]:g} Hz, {res.method} method"
+        f"{res.speed:g} m/s, {res.band[0]:g}-{res.band[1]:g} Hz, {res.method} method, "
+        f"contact patches {res.patch[0]:g}/{res.patch[1]:g} m"
     )
-    for k, (unit, meaning) in _ride.RIDE_QUANTITIES.items():
+    rows = dict(_ride.RIDE_QUANTITIES) | {_ride._A_V[0]: _ride._A_V[1:]}
+    for k, (unit, meaning) in rows.items():
         err = res.stderr.get(k)
         pm = f" +- {err:.2g}" if err is not None and math.isfinite(err) else ""
         print(f"  {k:<16} {_fmt(res.rms[k]):>11} {unit:<6}{pm}  {meaning}")
+    if res.comfort:
+        print(f"  comfort (ISO 2631-1 Annex C, a_v): {res.comfort}")
     if res.vdv_seat is not None:
         print(
             f"  {'vdv_seat':<16} {res.vdv_seat:>10.5g} m/s^1.75  Wk-weighted vibration dose value"
         )
+    if res.method == "time":
+        for name, value, what in (
+            ("crest_factor", res.crest_factor, "1       seat Wk peak over RMS (ISO 2631-1 §6.2.1)"),
+            ("mtvv", res.mtvv, "m/s^2   seat Wk maximum 1 s running RMS (§6.3.1)"),
+        ):
+            print(f"  {name:<16} {_fmt(value):>11} {what}")
+        for i in ("1", "2"):
+            print(f"  wheel {i} load below zero {res.lift_fraction[i]:.3g} of the time")
     for i in ("1", "2"):
         p = res.lift_probability[i]
-        shown = "undefined (infinite DLC)" if math.isnan(p) else f"{p:.3g}"
+        shown = "undefined (DLC not reported)" if math.isnan(p) else f"{p:.3g}"
         print(f"  wheel {i} lift probability (Gaussian load) {shown}")
-    reasons: dict[str, list[str]] = {}
-    for k, why in res.infinite.items():
-        reasons.setdefault(why, []).append(k)
-    for why, names in reasons.items():
-        print(f"  infinite: {', '.join(names)}: {why}")
+    for label, table in (("infinite", res.infinite), ("refused", res.refused)):
+        reasons: dict[str, list[str]] = {}
+        for k, why in table.items():
+            reasons.setdefault(why, []).append(k)
+        for why, names in reasons.items():
+            print(f"  {label}: {', '.join(names)}: {why}")
+    for note in res.notes:
+        print(f"  note: {note}")
     if args.out:
         print(f"  wrote {args.out}/ride.nc and ride_psd.png")
     return 0
