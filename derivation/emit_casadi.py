@@ -124,6 +124,10 @@ class CasadiPrinter:
             return f"ca.logic_not({self.print(e.args[0])})"
         if type(e) in _FOLD:
             return self._fold(_FOLD[type(e)], sorted(e.args, key=sp.default_sort_key))
+        if isinstance(e, sp.Heaviside):  # step of a nonlinear element law; H(0) as sympy has it
+            x = self.print(e.args[0])
+            h0 = self.print(e.args[1] if len(e.args) > 1 else sp.S.Half)
+            return f"ca.if_else(ca.gt({x}, 0), 1.0, ca.if_else(ca.lt({x}, 0), 0.0, {h0}))"
         if isinstance(e, sp.Function):
             f = e.func
             if f in _FUNCS and len(e.args) == 1:

@@ -79,7 +79,7 @@ def time_derivative(expr: sp.Expr) -> sp.Expr:
     return sp.Add(*[sp.diff(expr, q) * qd for q, qd in _RATES.items()])
 
 
-def _rest(wheels: str) -> dict[sp.Symbol, int]:
+def rest_values(wheels: str) -> dict[sp.Symbol, int]:
     rest = {S.y: 0, S.theta: 0, S.ydot: 0, S.thetadot: 0, **INPUTS_ZERO}
     if wheels == "tyred":
         rest |= {S.z1: 0, S.z2: 0, S.z1dot: 0, S.z2dot: 0}
@@ -153,7 +153,7 @@ def linear_equivalent(wheels: str = "rigid") -> dict[sp.Symbol, sp.Expr]:
 @functools.cache
 def _linear_equivalent(wheels: str) -> dict[sp.Symbol, sp.Expr]:
     g = geometry(wheels)
-    rest = _rest(wheels)
+    rest = rest_values(wheels)
     (xp1, zp1), (xp2, zp2) = g.pivot["front"], g.pivot["rear"]
     (xc1, zc1), (xc2, zc2) = g.contact["front"], g.contact["rear"]
     Zc = S.H + S.y
@@ -224,7 +224,7 @@ def derive(
     A, A0 = _ANGLES, _ANGLES0
     g = geometry(wheels, A)
     back = {A[k]: g.alpha[k] for k in A} | {A0[k]: g.alpha0[k] for k in A}
-    rest = _rest(wheels) | {A[k]: A0[k] for k in A}
+    rest = rest_values(wheels) | {A[k]: A0[k] for k in A}
     ds, dsdot = [], []
     for side, i in (("front", 1), ("rear", 2)):
         l, d = getattr(S, f"l{i}"), getattr(S, f"d{i}")
@@ -377,7 +377,7 @@ def geometric_stiffness() -> GeometricStiffness:
     """The two geometric stiffness terms of the exact rigid-wheel models at the reference, in closed
     form (computed once per process; the matrices are immutable)."""
     g = geometry("rigid")
-    rest = _rest("rigid")
+    rest = rest_values("rigid")
     coords = (S.y, S.theta)
     # readable form: the reference angles alpha_i0 = asin((H + zp_i - rho_i)/l_i) as the symbols
     # alpha_i (|alpha_i| < pi/2, so sqrt(1 - sin^2) = cos), r_i = l_i cos(alpha_i), and the pivot

@@ -1,23 +1,21 @@
-"""The model family's state-space specs: tyred wheels and exact kinematics for every layout (icsus).
+"""The model family's words: titles, documentation, output descriptions and units (icsus).
 
-Builds :class:`derivation.state_space.ModelSpec` objects for ``(layout, kinematics, wheels)`` with
-kinematics in {"linear", "exact"} and wheels in {"rigid", "tyred"} (linear/rigid is
-:func:`derivation.state_space.from_layout`). Positions come first in the state, then velocities.
+:func:`derivation.assemble.assemble` builds every member's spec; this module holds what the
+members say about themselves, per ``(layout, kinematics, wheels)``. :func:`spec` is the
+assembly by names.
 """
 
 from __future__ import annotations
 
-import sympy as sp
+from . import state_space
+from .layouts import Layout
+from .symbols import info
 
-from . import exact, state_space, tyred
-from .layouts import LAYOUTS, Layout, absent_outputs
-from .symbols import S
-
-__all__ = ["spec", "doc", "GEOMETRY_NAMES"]
+__all__ = ["spec", "doc", "title", "descriptions", "UNITS", "GEOMETRY_NAMES"]
 
 GEOMETRY_NAMES = ("alpha1", "alpha2", "r1", "r2", "h1", "h2", "L1", "L2", "H")
 
-_UNITS = {
+UNITS = {
     "R1": "N",
     "R2": "N",
     "load_transfer": "N",
@@ -43,7 +41,8 @@ _UNITS = {
 }
 
 
-def _descriptions(kin: str, wheels: str) -> dict[str, str]:
+def descriptions(kin: str, wheels: str) -> dict[str, str]:
+    """Output descriptions of a (kinematics, wheels) member."""
     contact = "tyre contact force" if wheels == "tyred" else "wheel load (vertical contact force)"
     d = {
         "R1": f"front {contact}, total (static + dynamic)",
@@ -72,12 +71,18 @@ def _descriptions(kin: str, wheels: str) -> dict[str, str]:
     if kin == "exact":
         d["Dh1"] = "front pivot height change above the axle, l1 (sin alpha1 - sin alpha1_0)"
         d["Dh2"] = "rear pivot height change above the axle, l2 (sin alpha2 - sin alpha2_0)"
+    if (kin, wheels) == ("linear", "rigid"):  # the thesis's own model: its words
+        d["R1"] = "front wheel load, total (static + dynamic)"
+        d["R2"] = "rear wheel load, total (static + dynamic)"
+        d["Dh1"] = "front wheel-station travel, extension positive"
+        d["Dh2"] = "rear wheel-station travel, extension positive"
     return d
 
 
-def _prune(layout: Layout, outputs: dict[str, sp.Expr]) -> dict[str, sp.Expr]:
-    drop = set(absent_outputs(layout))
-    return {k: v for k, v in outputs.items() if k not in drop}
+def title(layout: Layout, kin: str, wheels: str) -> str:
+    if (kin, wheels) == ("linear", "rigid"):
+        return f"{layout.name}: {layout.description}"
+    return f"{layout.name} ({kin} kinematics, {wheels} wheels): {layout.description}"
 
 
 PITCH_STIFFNESS_DESC = {
@@ -109,7 +114,11 @@ _LAYOUT_MODES = {
 
 
 def doc(layout_name: str, kin: str, wheels: str) -> str:
-    """Notebook-ready description of a family member: what it is, its modes, its assumptions."""
+    """Notebook-ready description of a family member: what it is, its modes, its assumptions.
+
+    Empty for the linear rigid-wheel models: they carry :data:`derivation.generate.MODEL_DOCS`."""
+    if (kin, wheels) == ("linear", "rigid"):
+        return ""
     parts = [
         f"{layout_name} layout, {kin} kinematics, {wheels} wheels.",
         _LAYOUT_MODES[layout_name] + ".",
@@ -157,143 +166,12 @@ def doc(layout_name: str, kin: str, wheels: str) -> str:
     return "\n".join(parts)
 
 
-def _statics(spec_statics: dict[str, sp.Expr], preloads: dict, residual: sp.Expr) -> dict:
-    out = dict(spec_statics)
-    out.update({s.name: e for s, e in preloads.items()})
-    out["residual_moment"] = residual
-    return out
-
-
 def spec(layout_name: str, kin: str, wheels: str) -> state_space.ModelSpec:
-    """The model spec of one family member."""
-    if (kin, wheels) == ("linear", "rigid"):
-        return state_space.from_layout(layout_name)
-    layout = LAYOUTS[layout_name]
-    desc = _descriptions(kin, wheels)
-    statics_desc: dict[str, str] = {}
-    if kin == "linear":  # tyred
-        eq = tyred.derive(layout)
-        st = eq.statics
-        sp_ = eq.springs
-        outputs = {
-            "R1": eq.P1,
-            "R2": eq.P2,
-            "load_transfer": eq.P2 - eq.P2_static,
-            "F": sp_["F"],
-            "delta": sp_["delta"],
-            "F1": sp_["F1_independent"],
-            "F2": sp_["F2_independent"],
-            "delta1": sp_["delta1"],
-            "delta2": sp_["delta2"],
-            "Dh1": eq.travels["Dh1"],
-            "Dh2": eq.travels["Dh2"],
-            "tyre_deflection1": S.zr1 - S.z1,
-            "tyre_deflection2": S.zr2 - S.z2,
-            "N1": eq.N1,
-            "N2": eq.N2,
-            "yddot": eq.yddot,
-            "thetaddot": eq.thetaddot,
-            "z1ddot": eq.z1ddot,
-            "z2ddot": eq.z2ddot,
-        }
-        statics = _statics(
-            {"R1_static": eq.P1_static, "R2_static": eq.P2_static}, st.preloads, st.residual_moment
-        )
-        condition = st.condition
-        xdot = (S.z1dot, S.z2dot)
-        accel = (eq.yddot, eq.thetaddot, eq.z1ddot, eq.z2ddot)
-    else:
-        eq = exact.derive(layout, wheels)
-        sp_ = eq.springs
-        g = eq.geometry
-        outputs = {
-            "R1": eq.R1,
-            "R2": eq.R2,
-            "load_transfer": eq.R2 - eq.R2_static,
-            "F": sp_["F"],
-            "delta": sp_["delta"],
-            "F1": sp_["F1_independent"],
-            "F2": sp_["F2_independent"],
-            "delta1": sp_["delta1"],
-            "delta2": sp_["delta2"],
-            "Dh1": eq.travels["Dh1"],
-            "Dh2": eq.travels["Dh2"],
-        }
-        if wheels == "tyred":
-            outputs |= {
-                "tyre_deflection1": S.zr1 - S.z1,
-                "tyre_deflection2": S.zr2 - S.z2,
-                "N1": eq.N1,
-                "N2": eq.N2,
-            }
-        outputs |= {
-            "alpha1": g.alpha["front"],
-            "alpha2": g.alpha["rear"],
-            "wheelbase": g.wheelbase,
-            "yddot": eq.yddot,
-            "thetaddot": eq.thetaddot,
-        }
-        if wheels == "tyred":
-            outputs |= {"z1ddot": eq.z1ddot, "z2ddot": eq.z2ddot}
-        statics = _statics(
-            {"R1_static": eq.R1_static, "R2_static": eq.R2_static}, eq.preloads, eq.residual_moment
-        )
-        mapping = exact.linear_equivalent(wheels)
-        for name in GEOMETRY_NAMES:
-            if name == "H":
-                continue  # H is a parameter of the exact model (the identity map)
-            statics[name] = mapping[getattr(S, name)]
-            statics_desc[name] = "equivalent linear-model parameter: " + _param_desc(name)
-        statics["wheelbase_static"] = g.wheelbase.subs(exact._rest(wheels))
-        statics_desc["wheelbase_static"] = "wheelbase (contact to contact) at the reference"
-        if wheels == "rigid":  # what the linear model drops, term by term (README, report)
-            gs = exact.geometric_stiffness()
-            loads = {S.R1: eq.R1_static, S.R2: eq.R2_static}
-            for key, K in (("lever_arm", gs.lever_arm), ("contact_shift", gs.contact_shift)):
-                name = f"pitch_stiffness_{key}"
-                statics[name] = gs.in_exact_parameters(K[1, 1]).subs(loads)
-                statics_desc[name] = PITCH_STIFFNESS_DESC[key]
-        condition = eq.condition
-        if wheels == "tyred":
-            xdot = (S.z1dot, S.z2dot)
-            accel = (eq.yddot, eq.thetaddot, eq.z1ddot, eq.z2ddot)
-        else:
-            xdot = ()
-            accel = (eq.yddot, eq.thetaddot)
-    outputs = _prune(layout, outputs)
-    if wheels == "tyred":
-        states = tuple(getattr(S, n) for n in state_space.TYRED_STATES)
-        xdot = (S.ydot, S.thetadot, *xdot, *accel)
-    else:
-        states = tuple(getattr(S, n) for n in state_space.STATES)
-        xdot = (S.ydot, S.thetadot, *accel)
-    statics_units = {k: "N" for k in statics} | {"residual_moment": "N*m"}
-    for name in (*GEOMETRY_NAMES, "wheelbase_static"):
-        if name in statics:
-            statics_units[name] = "rad" if name.startswith("alpha") else "m"
-    for name in statics:
-        if name.startswith("pitch_stiffness_"):
-            statics_units[name] = "N*m/rad"
-    params = state_space.ordered_parameters(*xdot, *outputs.values(), *statics.values())
-    return state_space.ModelSpec(
-        name=layout.name,
-        title=f"{layout.name} ({kin} kinematics, {wheels} wheels): {layout.description}",
-        doc=doc(layout_name, kin, wheels),
-        states=states,
-        inputs=tuple(getattr(S, n) for n in state_space.INPUTS),
-        parameters=params,
-        xdot=xdot,
-        outputs=outputs,
-        output_units={k: _UNITS[k] for k in outputs},
-        output_descriptions={k: desc[k] for k in outputs},
-        statics=statics,
-        statics_units=statics_units,
-        statics_descriptions=statics_desc,
-        equilibrium_condition=condition,
-    )
+    """The model spec of one family member (:func:`derivation.assemble.spec`)."""
+    from .assemble import spec as assembled
+
+    return assembled(layout_name, kin, wheels)
 
 
-def _param_desc(name: str) -> str:
-    from .symbols import info
-
+def param_description(name: str) -> str:
     return info(name).description

@@ -20,16 +20,19 @@ from pathlib import Path
 import sympy as sp
 
 from . import (
+    assemble,
     chain_drive,
     emit_casadi,
     exact,
-    family,
     state_space,
     steering,
     thesis,
     thesis_figures,
     verify,
 )
+from .assemble import KINEMATICS
+from .components import WHEELS
+from .layouts import LAYOUTS
 from .symbols import TABLE, S, info
 
 GENERATOR = "derivation/generate.py"
@@ -49,12 +52,13 @@ def register(
     return deco
 
 
-for _layout in ("interconnected", "conventional", "hybrid"):
-    register(_layout)(lambda _layout=_layout: state_space.from_layout(_layout))
-    for _kin, _wheels in (("linear", "tyred"), ("exact", "rigid"), ("exact", "tyred")):
-        register(_layout, _kin, _wheels)(
-            lambda _layout=_layout, _kin=_kin, _wheels=_wheels: family.spec(_layout, _kin, _wheels)
-        )
+# every layout with every kinematics and wheel model, the chain drive (the shaft its zero case)
+for _layout in sorted(LAYOUTS):
+    for _kin in sorted(KINEMATICS):
+        for _wheels in sorted(WHEELS):
+            register(_layout, _kin, _wheels)(
+                lambda _l=_layout, _k=_kin, _w=_wheels: assemble.spec(_l, _k, _w, "chain")
+            )
 
 
 @register("thesis-as-printed")

@@ -28,7 +28,7 @@ from . import free_bodies, kinematics
 from .elements import MOUNTS
 from .symbols import S
 
-__all__ = ["LagrangeModel", "derive", "conservative_condition"]
+__all__ = ["LagrangeModel", "derive", "conservative_condition", "element_energies"]
 
 
 @dataclass(frozen=True)
@@ -60,7 +60,7 @@ def conservative_condition(layout: free_bodies.Layout | None = None) -> dict[str
     return out
 
 
-def _springs(layout: free_bodies.Layout, ds1: sp.Expr, ds2: sp.Expr):
+def element_energies(layout: free_bodies.Layout, ds1: sp.Expr, ds2: sp.Expr):
     """Potential and Rayleigh dissipation of the layout's elements (preloads included), from the
     same element list as the force route but through their energies, and the preloads."""
     t = me.dynamicsymbols._t
@@ -163,7 +163,7 @@ def derive(
             C = P.locatenew(f"C{i}", sgn * rx * A.x - h * A.z)
             C.v2pt_theory(P, N, A)
             contacts[i] = C
-    Vs, D, pre = _springs(layout, ds[1], ds[2])
+    Vs, D, pre = element_energies(layout, ds[1], ds[2])
     V += Vs
     forces = [(contacts[1], -S.Fb1 * N.x), (contacts[2], (S.Ft2 - S.Fb2) * N.x)]
     forces += _chain_forces(N, B, pivots[2], axles[2], contacts[2], arms[2])

@@ -10,9 +10,7 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-from . import equations_of_motion
-from .layouts import LAYOUTS, absent_outputs
-from .symbols import S, info
+from .symbols import S
 
 __all__ = [
     "ModelSpec",
@@ -108,81 +106,8 @@ def ordered_parameters(*exprs: sp.Expr) -> tuple[sp.Symbol, ...]:
     return tuple(getattr(S, n) for n in PARAMETER_ORDER if n in names)
 
 
-def _u(name: str) -> str:
-    return info(name).unit_str
-
-
 def from_layout(layout_name: str) -> ModelSpec:
     """The linear rigid-wheel model of a suspension layout (the corrected thesis derivation)."""
-    layout = LAYOUTS[layout_name]
-    eom = equations_of_motion.derive(layout)
-    st = eom.statics
-    sp_ = eom.springs
-    outputs: dict[str, sp.Expr] = {
-        "R1": eom.R1,
-        "R2": eom.R2,
-        "load_transfer": eom.R2 - st.R2,
-        "F": sp_["F"],
-        "delta": sp_["delta"],
-        "F1": sp_["F1_independent"],
-        "F2": sp_["F2_independent"],
-        "delta1": sp_["delta1"],
-        "delta2": sp_["delta2"],
-        "Dh1": eom.travels["Dh1"],
-        "Dh2": eom.travels["Dh2"],
-        "yddot": eom.yddot,
-        "thetaddot": eom.thetaddot,
-    }
-    units = {
-        "R1": "N",
-        "R2": "N",
-        "load_transfer": "N",
-        "F": "N",
-        "delta": "m",
-        "F1": "N",
-        "F2": "N",
-        "delta1": "m",
-        "delta2": "m",
-        "Dh1": "m",
-        "Dh2": "m",
-        "yddot": "m/s^2",
-        "thetaddot": "rad/s^2",
-    }
-    desc = {
-        "R1": "front wheel load, total (static + dynamic)",
-        "R2": "rear wheel load, total (static + dynamic)",
-        "load_transfer": "load moved onto the rear wheel, R2 - R2_static",
-        "F": "interconnection spring-damper force, compressive positive, with preload",
-        "delta": "interconnection spring compression from static, -(Ds1 + Ds2)",
-        "F1": "front independent spring-damper force, compressive positive, with preload",
-        "F2": "rear independent spring-damper force, compressive positive, with preload",
-        "delta1": "front independent spring compression from static, -Ds1",
-        "delta2": "rear independent spring compression from static, -Ds2",
-        "Dh1": "front wheel-station travel, extension positive",
-        "Dh2": "rear wheel-station travel, extension positive",
-        "yddot": "heave acceleration of the centre of mass",
-        "thetaddot": "pitch acceleration",
-    }
-    for key in absent_outputs(layout):
-        outputs.pop(key), units.pop(key), desc.pop(key)
-    statics: dict[str, sp.Expr] = {"R1_static": st.R1, "R2_static": st.R2}
-    statics.update({s.name: e for s, e in st.preloads.items()})
-    statics["residual_moment"] = st.residual_moment
-    statics_units = {k: "N" for k in statics} | {"residual_moment": "N*m"}
-    xdot = (S.ydot, S.thetadot, eom.yddot, eom.thetaddot)
-    params = ordered_parameters(*xdot, *outputs.values(), *statics.values())
-    return ModelSpec(
-        name=layout.name,
-        title=f"{layout.name}: {layout.description}",
-        doc="",
-        states=tuple(getattr(S, n) for n in STATES),
-        inputs=tuple(getattr(S, n) for n in INPUTS),
-        parameters=params,
-        xdot=xdot,
-        outputs=outputs,
-        output_units=units,
-        output_descriptions=desc,
-        statics=statics,
-        statics_units=statics_units,
-        equilibrium_condition=st.condition,
-    )
+    from .assemble import spec
+
+    return spec(layout_name, "linear", "rigid")
