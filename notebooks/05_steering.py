@@ -9,23 +9,24 @@
 # ---
 
 # %% [markdown]
-# # 5. The thesis's steering concept (§6): bump steer of a hub-centre linkage
+# # 5. The thesis's steering concept (§6): a linkage that locks, one that moves, and its optimum
 #
-# The thesis proposes (§6, Fig 5.3) a steering system for its swingarm front end: tie rods from
-# the handlebar push a bracket on the front swingarm, and a second pair turns the hub carrier about
-# a kingpin inside the wheel, hub-centre style (Bimota Tesi, Vyrus; Figs 5.1-5.2). It gives a
+# The thesis proposes (§6, Fig 5.3) a steering system for its swingarm front end: tie-rod pairs
+# from the handlebar push a bracket on the front swingarm, and a second pair turns the hub carrier
+# about a kingpin inside the wheel, hub-centre style (Bimota Tesi, Vyrus; Figs 5.1-5.2). It gives a
 # sketch and no dimensions. `derivation/steering.py` derives the linkage in stages (geometry,
-# loop closure, solution, linearization); `generated/steering__*.py` holds the emitted CasADi
-# functions; `icsus.steering` solves the loop by Newton. The questions: does suspension travel
-# steer the wheel, what does curing it cost, and how do trail and caster move? Every number
-# below is computed here and the conclusions are asserted.
+# loop closure, solution, linearization) for the thesis's four rods and for layouts that can move;
+# `generated/steering__*.py` holds the emitted CasADi functions; `icsus.steering` solves the loop
+# by Newton over the travel and the steer range (the wheel's lock each side, 23 deg as on the
+# Bimota Tesi 3D). The questions: can the thesis's linkage move at all, what does a mobile one
+# with constant rake and trail do, and what does curing its bump steer cost? Every number below
+# is computed here and the conclusions are asserted.
 
 # %%
 import math
 import os
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 from IPython.display import Image, display
 
@@ -37,102 +38,123 @@ FIGS = Path(os.environ.get("ICSUS_NOTEBOOK_OUT") or Path.cwd() / "out")
 FIGS.mkdir(parents=True, exist_ok=True)
 
 # %% [markdown]
-# ## The thesis-style geometry
+# ## The thesis's four rods lock up
 # The built-in `sport` set's `[steering]` table: every point an estimate with its reasoning, the
-# kingpin at the GSX-R1000's published rake (23.8°) and trail (96 mm).
+# kingpin at the GSX-R1000's published rake (23.8°) and trail (96 mm). Mobility is the number of
+# coordinates (handlebar, swingarm, bracket, steer) minus the rank of the Jacobian of every rod's
+# constraint; a linkage that steers and rides needs 2.
 
 # %%
-geom = st.load_geometry("sport", layout="four-rod")
+four = st.analyse(st.load_geometry("sport", layout="four-rod"))
+rec4 = four.record()
+print(
+    f"four-rod: mobility {rec4['mobility']} (static {rec4['mobility_static']}, "
+    f"Kutzbach-Gruebler {rec4['gruebler']})"
+)
+lock = rec4["lock_up"]
+print(
+    f"closed on the first rods, {lock['rod']} would have to change length by "
+    f"{lock['rod_length_mismatch_m'] * 1e3:+.1f} mm (handlebar {lock['phi_h_deg']:+.1f} deg, "
+    f"travel {lock['travel_mm']:+.0f} mm)"
+)
+assert rec4["mobility"] < 2 and rec4["gruebler"] == 0
+assert rec4["rod_length_mismatch_max_m"] > 0.03
+
+# %% [markdown]
+# ## A mobile default with constant caster
+# One rod per stage, and the hub carrier on two arms (the swingarm and an upper link forming a
+# parallelogram), so the kingpin keeps its caster as the suspension moves. This is the `sport`
+# set's own layout.
+
+# %%
+geom = st.load_geometry("sport")
 res = st.analyse(geom)
 rec = res.record()
-print(f"loop-closure residual {rec['loop_closure_residual']:.1e} m over the workspace")
+relay = st.analyse(st.load_geometry("sport", layout="relay-rod")).record()
+print(f"{rec['layout']}: mobility {rec['mobility']}, mismatch {rec['rod_length_mismatch_max_m']} m")
 print(
-    f"static: ratio {rec['steering_ratio']:.4f}, bump steer {rec['bump_steer_deg_per_10mm']:+.3f} "
-    f"deg/10 mm, trail {rec['trail_m'] * 1e3:.1f} mm, caster {rec['caster_deg']:.2f} deg"
+    f"caster varies by {rec['caster_range_deg']:.2e} deg over the travel "
+    f"(kingpin on the swingarm alone: {relay['caster_range_deg']:.1f} deg, "
+    f"trail {relay['trail_range_m'] * 1e3:.0f} mm)"
 )
-peak0 = rec["peak_bump_steer_deg_per_10mm"]
-print(f"peak bump steer over the travel range: {peak0:.3f} deg/10 mm")
+peak0 = rec["bump_steer_peak_deg_per_10mm"]
+print(
+    f"bump steer {rec['bump_steer_deg_per_10mm']:+.3f} deg/10 mm at static, peak {peak0:.3f} "
+    f"over travel x steer (+-{rec['steer_lock_deg']:.0f} deg), "
+    f"{rec['bump_steer_peak_straight_ahead_deg_per_10mm']:.3f} straight ahead"
+)
+assert rec["mobility"] == 2 and rec["rod_length_mismatch_max_m"] == 0.0
+assert rec["caster_range_deg"] < 1e-9 < relay["caster_range_deg"] - 10
 assert rec["loop_closure_residual"] < 1e-12
-assert abs(rec["trail_m"] - 0.096) < 0.5e-3
-
 st.plot_linkage(res, FIGS / "05_linkage.png")
 display(Image(filename=str(FIGS / "05_linkage.png")))
 
 # %% [markdown]
-# ## Why it steers, and the closed form that says where the cure lies
-# The first rod runs from the chassis (handlebar lever) to the bracket, which moves with the
-# swingarm. If its chassis end sat on the swingarm's pivot axis, swingarm rotation would leave the
-# rod length unchanged: zero bump steer at all travel. Check it on this geometry.
-
-# %%
-v = geom.values
-on_axis = geom.with_values(
-    b_x=-v["l1"] * math.cos(v["alpha1"]), b_z=v["l1"] * math.sin(v["alpha1"])
-)
-res_axis = st.analyse(on_axis, n_phi=3, phi_max=math.radians(10))
-j0 = int(np.argmin(np.abs(res_axis.phi)))
-worst = float(np.max(np.abs(res_axis.grids["delta"][:, j0])))
-print(f"rod end on the pivot axis: largest steer over travel {math.degrees(worst):.1e} deg")
-assert worst < 1e-12
-
-# %% [markdown]
-# That point is 90 mm behind and 120 mm below the lever joint, inside the engine. Within a
-# packaging box of ±80 mm, IPOPT chooses the joint that minimizes peak bump steer at the same
-# steering ratio.
+# ## The optimum over the whole steer range
+# IPOPT moves the two rod ends that set the bump steer of each stage (the handlebar lever's
+# joint and the hub carrier arm's) inside a ±80 mm packaging box, minimising the peak bump steer
+# over the whole travel × steer grid, with the steering ratio held, the caster and trail
+# variation bounded and every transmission angle above its limit.
 
 # %%
 opt = st.optimize_bump_steer(geom, box=0.08)
 print(opt.summary())
-res_opt = st.analyse(geom.with_values(**opt.design))
-peak1 = res_opt.peak_bump_steer_deg_per_10mm()
-factor = peak0 / peak1
-print(f"peak bump steer {peak0:.3f} -> {peak1:.3f} deg/10 mm: a factor {factor:.1f}")
+res_opt = opt.result
+peak1 = opt.peak
+factor = opt.improvement
+print(
+    f"peak bump steer {peak0:.3f} -> {math.degrees(peak1) * 0.01:.3f} deg/10 mm: a factor {factor:.1f}"
+)
 assert opt.success and factor > 5
-assert abs(opt.ratio - opt.ratio_target) < 1e-6 * opt.ratio_target
-st.plot_curves(res, FIGS / "05_delta_start.png")
-st.plot_curves(res_opt, FIGS / "05_delta_optimum.png")
-display(Image(filename=str(FIGS / "05_delta_start.png")))
-display(Image(filename=str(FIGS / "05_delta_optimum.png")))
+assert opt.peak <= 1.05 * opt.peak_straight  # as good at full lock as straight ahead
+assert abs(opt.ratio - opt.ratio_target) < 1.01e-4 * opt.ratio_target
+assert opt.mobility == 2 and math.degrees(opt.caster_range) < 0.5
 
 # %% [markdown]
-# ## The cost, and what no linkage can change
+# ## Bump steer, trail and caster against travel, and what each design costs
 
 # %%
-at_edge = [k for k, x in opt.design.items() if min(x - opt.boxes[k][0], opt.boxes[k][1] - x) < 1e-6]
-moved = {k: (x - opt.start[k]) * 1e3 for k, x in opt.design.items()}
-mism = {
-    key: max(abs(g).max() for k, g in r.grids.items() if k.startswith("mismatch[")) * 1e3
-    for key, r in (("start", res), ("optimum", res_opt))
-}
-caster = [math.degrees(c) for c in res.grids["caster"][:, int(np.argmin(np.abs(res.phi)))]]
+designs = {"four-rod (thesis)": four, "parallelogram": res, "parallelogram optimized": res_opt}
+st.plot_travel_curves(designs, FIGS / "05_travel.png")
+display(Image(filename=str(FIGS / "05_travel.png")))
 display(
     pd.DataFrame(
         [
             {
-                "geometry": key,
+                "design": key,
+                "mobility": r.mobility,
+                "rod mismatch [mm]": r.record()["rod_length_mismatch_max_m"] * 1e3,
                 "ratio [-]": r.static["steering_ratio"],
                 "peak bump steer [deg/10 mm]": r.peak_bump_steer_deg_per_10mm(),
-                "mirrored-rod mismatch [mm]": mism[key],
-                "b_x [m]": r.geometry.values["b_x"],
-                "b_z [m]": r.geometry.values["b_z"],
+                "caster range [deg]": r.record()["caster_range_deg"],
+                "trail range [mm]": r.record()["trail_range_m"] * 1e3,
             }
-            for key, r in (("start", res), ("optimum", res_opt))
+            for key, r in designs.items()
         ]
-    ).set_index("geometry")
+    ).set_index("design")
 )
-print(f"moved: {moved} mm; at the box edge: {at_edge or 'none'}")
-print(f"mirrored-rod length mismatch: {mism['start']:.1f} mm -> {mism['optimum']:.1f} mm")
-print(f"caster over travel {min(caster):.1f}-{max(caster):.1f} deg, at start and optimum alike")
-if at_edge:
-    print("the packaging box, not the ratio, limits the cure")
-assert mism["optimum"] < mism["start"]
-assert max(caster) - min(caster) > 10  # the kingpin is fixed in the swingarm
+moved = {k: (x - opt.start[k]) * 1e3 for k, x in opt.design.items()}
+print(f"moved: { {k: round(v) for k, v in moved.items()} } mm; on the box: {opt.on_box or 'none'}")
+if opt.larger_box and "error" not in opt.larger_box:
+    lb = opt.larger_box
+    print(
+        f"a box of +-{lb['box_m'] * 1e3:.0f} mm gives {lb['bump_steer_peak_deg_per_10mm']:.3f} "
+        f"deg/10 mm ({lb['gain']:+.0%})"
+    )
+    assert lb["bump_steer_peak_deg_per_10mm"] <= math.degrees(opt.peak) * 0.01 + 1e-9
+print(
+    f"steering ratio over travel x steer {opt.ratio_range[0]:.3f}-{opt.ratio_range[1]:.3f} "
+    f"(start {rec['steering_ratio_range'][0]:.3f}-{rec['steering_ratio_range'][1]:.3f})"
+)
 
 # %% [markdown]
-# **Conclusions** (each asserted above): the thesis-style linkage has a bump steer of several
-# degrees per 10 mm; the closed form locates the cure (the rod's chassis end on the swingarm pivot
-# axis); within a realistic packaging box the optimizer reduces the peak by the factor printed,
-# at unchanged steering ratio, and is stopped by the box; the thesis's paired rods fight each other
-# over the workspace unless the geometry is mirror-compatible; and caster and trail follow the
-# swingarm angle whatever the linkage, a property of hub-centre steering with the kingpin in the
-# swingarm.
+# **Conclusions** (each asserted above): the thesis's four-rod linkage is over-constrained, a
+# structure by the Kutzbach-Gruebler count, and with the loop closed on its first rods the
+# mirrored rod must change length by centimetres, so rigid rods would lock the suspension; one rod
+# per stage restores the two degrees of freedom, and a parallelogram hub carrier keeps caster
+# (and, with the handlebar straight, trail) constant, where a kingpin on the swingarm alone
+# swings its caster by more than 10 degrees; the thesis's rod points give that mobile linkage
+# degrees of bump steer per 10 mm; the optimum over the whole steer range cuts the peak by the
+# factor printed at the held steering ratio, is as good at full lock as straight ahead, and pays
+# in packaging (the rod ends moved, the box's edge where printed) and in the ratio's spread over
+# the steer range.

@@ -587,44 +587,79 @@ def test_optimizer_refuses_what_no_placement_of_points_can_give():
         st.optimize_bump_steer(st.load_geometry("sport", layout="relay-rod"))
 
 
-def _planted(peak0=3.0, peak1=0.3, at_edge=("b_z",), m0=40.0, m1=10.0, ratio_spread=0.0):
+def _planted(mob=0, mism=41.7, peak_opt=0.3, on_box=True, c_range=(23.8, 23.8), arm=(18.6, 34.0)):
     from icsus.report.steering import SteeringNumbers
 
     fig = {
-        "steering_ratio": 1.0,
-        "bump_steer_deg_per_10mm": -peak0 * 0.8,
-        "peak_bump_steer_deg_per_10mm": peak0,
-        "trail_mm": 96.0,
-        "trail_range_mm": [64.0, 152.0],
-        "caster_range_deg": [18.6, 34.0],
-        "mirrored_rod_mismatch_mm": m0,
         "loop_closure_residual_m": 1e-15,
+        "mobility": 2,
+        "mobility_static": 2,
+        "gruebler": 2,
+        "rod_length_mismatch_mm": 0.0,
+        "locking_rod": None,
+        "steering_ratio": 1.0,
+        "steering_ratio_range": [0.9, 1.1],
+        "bump_steer_deg_per_10mm": -2.5,
+        "peak_bump_steer_deg_per_10mm": 4.4,
+        "peak_straight_deg_per_10mm": 3.7,
+        "trail_mm": 96.0,
+        "trail_range_mm": [95.0, 99.0],
+        "caster_range_deg": list(c_range),
+        "steer_at_full_droop_deg": 10.0,
+        "steer_lock_deg": 23.0,
+        "transmission_min_deg": 35.0,
     }
-    after = {**fig, "peak_bump_steer_deg_per_10mm": peak1, "mirrored_rod_mismatch_mm": m1}
+    four = {
+        **fig,
+        "mobility": mob,
+        "mobility_static": 1,
+        "gruebler": 0,
+        "rod_length_mismatch_mm": mism,
+        "locking_rod": "handlebar-relay (mirrored)",
+    }
+    relay = {**fig, "caster_range_deg": list(arm), "trail_range_mm": [64.0, 152.0]}
     opt = {
-        "peak_bump_steer_deg_per_10mm": peak1,
-        "improvement_factor": peak0 / peak1,
-        "moved_mm": {"b_x": -20.0, "b_z": -80.0},
+        "moved_mm": {"b_x": -80.0, "b_z": -40.0},
+        "active_bounds": [
+            {"kind": "box", "name": "b_x", "side": "lower", "text": "b_x on its lower box bound"}
+        ]
+        if on_box
+        else [],
+        "improvement_factor": 4.4 / peak_opt,
+        "bump_steer_peak_deg_per_10mm": peak_opt,
+        "bump_steer_peak_straight_ahead_deg_per_10mm": peak_opt * 0.99,
         "steering_ratio": 1.0,
         "steering_ratio_target": 1.0,
+        "caster_range_deg": 0.0,
+        "trail_range_m": 1e-4,
         "kkt": {"stationarity": 1e-12},
-        "at_box_edge": list(at_edge),
-        "after": after,
-        "ratio_change_over_box": {"b_x": ratio_spread, "b_z": 0.0},
+        "larger_box": {"box_m": 0.16, "bump_steer_peak_deg_per_10mm": peak_opt / 2, "gain": -0.5}
+        if on_box
+        else None,
+        "steering_ratio_range": [0.8, 1.2],
+        "steering_ratio_band": 0.2,
+        "after": fig,
     }
-    return SteeringNumbers(layouts={"four-rod": fig, "single-rod": fig}, optimum=opt)
+    return SteeringNumbers(
+        layouts={"four-rod": four, "parallelogram": fig, "relay-rod": relay}, optimum=opt
+    )
 
 
 def test_report_conclusions_follow_from_the_numbers():
     from icsus.report.steering import conclusions
 
     text = conclusions(_planted())
-    assert "above the 0.1 deg" in text[0] and "factor 10.0" in text[1] and "box (b_z)" in text[1]
-    assert "costs no steering ratio" in text[2]
-    assert "40.0 mm" in text[3] and "10.0 mm" in text[3] and "64-152 mm" in text[4]
-    text = conclusions(_planted(peak0=0.05, peak1=0.01, at_edge=(), ratio_spread=0.05))
-    assert "within the 0.1 deg" in text[0] and "box" not in text[1] and "factor 5.0" in text[1]
-    assert "0.050 across" in text[2] and "costs no" not in " ".join(text)
+    assert "mobility 0" in text[0] and "it locks" in text[0] and "41.7 mm" in text[0]
+    assert "handlebar-relay (mirrored)" in text[0]
+    assert "23.80-23.80 deg" in text[1] and "above the 0.1 deg" in text[1]
+    assert "18.6-34.0 deg" in text[2] and "64-152 mm" in text[2]
+    assert "factor 14.7" in text[3] and "b_x on its lower box bound" in text[3]
+    assert "packaging box: a box of +-160 mm" in text[3] and "-50%" in text[3]
+    assert "still above" in text[4]
+    text = conclusions(_planted(mob=2, peak_opt=0.05, on_box=False))
+    assert "steers and rides on these points" in text[0] and "locks" not in text[0]
+    assert "no bound is active" in text[3] and "packaging box" not in text[3]
+    assert "within the acceptable" in text[4]
 
 
 def _readme_block(command: str) -> list[str]:
@@ -634,11 +669,18 @@ def _readme_block(command: str) -> list[str]:
     return readme.split(f"$ {command}\n", 1)[1].split("\n\n", 1)[0].split("```", 1)[0].splitlines()
 
 
-def test_readme_steering_lines_are_what_the_command_prints(capsys):
-    assert main(["steering"]) == 0
+@pytest.mark.parametrize(
+    "argv, command",
+    [
+        (["steering", "--layout", "four-rod"], "icsus steering --layout four-rod | head -3"),
+        (["steering"], "icsus steering | head -9"),
+    ],
+)
+def test_readme_steering_lines_are_what_the_command_prints(capsys, argv, command):
+    assert main(argv) == 0
     printed = capsys.readouterr().out.splitlines()
-    block = _readme_block("icsus steering | head -3")
-    assert block[1:] == printed[1:3]
+    block = _readme_block(command)
+    assert block[1:] == printed[1 : len(block)]
     stated = float(block[0].rsplit("residual ", 1)[1].split()[0])
     assert stated < 1e-12 and printed[0].startswith(block[0].rsplit("residual", 1)[0])
 
@@ -646,8 +688,9 @@ def test_readme_steering_lines_are_what_the_command_prints(capsys):
 @pytest.mark.slow
 def test_readme_steering_optimum_is_reproducible(capsys):
     assert main(["steering", "--optimize"]) == 0
-    printed = [ln for ln in capsys.readouterr().out.splitlines() if "factor" in ln]
-    assert printed == _readme_block("icsus steering --optimize | grep factor")
+    out = capsys.readouterr().out.splitlines()
+    printed = [ln for ln in out if "factor" in ln or "packaging" in ln]
+    assert printed == _readme_block('icsus steering --optimize | grep -E "factor|packaging"')
 
 
 def test_json_parameter_file_carries_the_steering_table(tmp_path):

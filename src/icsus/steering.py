@@ -1270,7 +1270,7 @@ def _solve_bump_steer(
                 "kind": "ratio band",
                 "name": "steering_ratio",
                 "samples": int(np.sum(near(3))),
-                "text": f"the steering-ratio band +-{ratio_band:.0%} at {int(np.sum(near(3)))} samples",
+                "text": f"the steering-ratio band +-{ratio_band:.0%} (at {int(np.sum(near(3)))} of the samples)",
             }
         )
     if np.any(near(4)):

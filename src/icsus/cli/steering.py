@@ -39,6 +39,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         epilog="examples:\n  icsus steering\n  icsus steering --layout four-rod --json\n"
         "  icsus steering --set 'kp_caster=25 deg' --out out/steering\n"
         "  icsus steering --optimize --box 0.05\n"
+        "with --optimize the record (and --out) describe the optimum, with the start's figures "
+        "under 'start' and the optimizer's under 'optimize'.\n"
         "--out DIR writes DIR/steering.nc (netCDF curves), steering.json, steering_linkage.png (3D view "
         "at three travel positions) and steering_delta.png (delta against travel).\n" + EXIT_STATUS,
         formatter_class=HelpFormatter,
@@ -72,10 +74,32 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="target steering ratio (default: the start geometry's)",
     )
     p.add_argument(
+        "--ratio-band",
+        type=float,
+        default=_st.RATIO_BAND,
+        metavar="FRACTION",
+        help=f"--optimize: steering ratio over travel x steer within +-FRACTION of the target "
+        f"(default {_st.RATIO_BAND:g})",
+    )
+    p.add_argument(
+        "--caster-bound",
+        type=float,
+        default=_st.CASTER_BOUND_DEG,
+        metavar="DEG",
+        help=f"--optimize: largest caster variation over the travel (default {_st.CASTER_BOUND_DEG:g})",
+    )
+    p.add_argument(
+        "--trail-bound",
+        type=float,
+        default=_st.TRAIL_BOUND_M,
+        metavar="M",
+        help=f"--optimize: largest trail variation over the travel, m (default {_st.TRAIL_BOUND_M:g})",
+    )
+    p.add_argument(
         "--free",
         default=None,
         metavar="NAMES",
-        help="comma-separated coordinates to optimize (default b_x,b_z)",
+        help=f"comma-separated coordinates to optimize (default {','.join(_st.FREE_POINTS)})",
     )
     add_output_options(p, out=True)
     p.set_defaults(func=run)
@@ -163,14 +187,29 @@ def run(args: argparse.Namespace) -> int:
     geom = _st.load_geometry(args.params, args.overrides, layout=args.layout)
     if lock is not None:
         geom = geom.with_values(steer_lock=lock)
-    res = _st.analyse(geom)
-    rec = res.record()
-    text = table(rec)
     if args.optimize:
         free = [n.strip() for n in args.free.split(",")] if args.free else None
-        opt = _st.optimize_bump_steer(geom, free=free, box=args.box, ratio_target=args.ratio)
+        opt = _st.optimize_bump_steer(
+            geom,
+            free=free,
+            box=args.box,
+            ratio_target=args.ratio,
+            ratio_band=args.ratio_band,
+            caster_bound=math.radians(args.caster_bound),
+            trail_bound=args.trail_bound,
+        )
+        # the record and the files describe the optimum; the start's figures come along
+        res = opt.result
+        start = _st.analyse(geom).record()
+        rec = res.record()
+        rec["start"] = {k: v for k, v in start.items() if k not in ("curves", "sources", "taylor")}
         rec["optimize"] = opt.record()
-        text += "\n" + opt.summary()
+        rec["active_bounds"] = opt.record()["active_bounds"]
+        text = "optimum " + table(rec) + "\n" + opt.summary()
+    else:
+        res = _st.analyse(geom)
+        rec = res.record()
+        text = table(rec)
     if out is not None:
         from ..sweep import save_dataset
 

@@ -1,4 +1,4 @@
-"""Section: the thesis's hub-centre steering linkage (§6): bump steer, its optimization and its cost."""
+"""Section: the thesis's hub-centre steering (§6): its lock-up, a mobile default and the optimum."""
 
 from __future__ import annotations
 
@@ -14,38 +14,45 @@ __all__ = ["SteeringNumbers", "compute", "conclusions", "render", "SECTION"]
 #: conventional fork has none by construction; 0.1 deg over 10 mm is about 2 mm of lateral
 #: contact-patch walk at 1.4 m wheelbase per 100 mm of travel, well under a rider's notice).
 ACCEPTABLE_DEG_PER_10MM = 0.1
+#: The thesis's layout, and the one every other is compared with.
+THESIS = "four-rod"
 
 
 @dataclass
 class SteeringNumbers:
-    """Linkage figures of the thesis-style (four-rod) geometry, its optimum and the single rod.
+    """Linkage figures of every layout on the set's points, and the default layout's optimum.
 
     All bump steer in deg per 10 mm of wheel travel, lengths in mm, angles in deg.
     """
 
-    layouts: dict[str, dict[str, float]]  # layout -> static and peak figures
-    optimum: dict[str, Any]  # the four-rod optimization: design, factor, ratio, KKT
+    layouts: dict[str, dict[str, Any]]  # layout -> figures (or {"error": ...})
+    optimum: dict[str, Any]  # the default layout's optimization: design, factor, bounds, KKT
+    default: str = "parallelogram"  # the set's own layout
     linkage_set: str = "sport"  # the built-in set whose [steering] table gave the points
     figure_data: dict[str, Any] = figure_data()
 
 
-def _figures(res) -> dict[str, float]:
-    import numpy as np
-
+def _figures(res) -> dict[str, Any]:
     rec = res.record()
-    mism = [abs(v).max() for k, v in res.grids.items() if k.startswith("mismatch[")]
     c = rec["curves"]
     return {
         "loop_closure_residual_m": rec["loop_closure_residual"],
+        "mobility": rec["mobility"],
+        "mobility_static": rec["mobility_static"],
+        "gruebler": rec["gruebler"],
+        "rod_length_mismatch_mm": rec["rod_length_mismatch_max_m"] * 1e3,
+        "locking_rod": (rec["lock_up"] or {}).get("rod"),
         "steering_ratio": rec["steering_ratio"],
+        "steering_ratio_range": rec["steering_ratio_range"],
         "bump_steer_deg_per_10mm": rec["bump_steer_deg_per_10mm"],
-        "peak_bump_steer_deg_per_10mm": rec["peak_bump_steer_deg_per_10mm"],
+        "peak_bump_steer_deg_per_10mm": rec["bump_steer_peak_deg_per_10mm"],
+        "peak_straight_deg_per_10mm": rec["bump_steer_peak_straight_ahead_deg_per_10mm"],
         "trail_mm": rec["trail_m"] * 1e3,
         "trail_range_mm": [min(c["trail_vs_travel_m"]) * 1e3, max(c["trail_vs_travel_m"]) * 1e3],
         "caster_range_deg": [min(c["caster_vs_travel_deg"]), max(c["caster_vs_travel_deg"])],
-        "steer_at_full_bump_deg": c["delta_vs_travel_deg"][-1],
-        "mirrored_rod_mismatch_mm": float(np.max(mism)) * 1e3 if mism else 0.0,
-        "locking_positions": len(rec["locking"]),
+        "steer_at_full_droop_deg": c["delta_vs_travel_deg"][0],
+        "steer_lock_deg": rec["steer_lock_deg"],
+        "transmission_min_deg": min(rec["transmission_min_deg"].values()),
     }
 
 
@@ -63,147 +70,204 @@ def linkage_set(ps: Any) -> str:
 
 
 def compute(ps: Any) -> SteeringNumbers:
-    """The [steering] linkage of :func:`linkage_set` on the report's front swingarm, both
-    layouts, optimized."""
+    """Every layout of the [steering] points of :func:`linkage_set` on the report's front
+    swingarm, and the optimum of the set's own (default) layout."""
     from .. import steering as st
+    from ..errors import IcsusError
 
     source = linkage_set(ps)
+    default = st.load_geometry(source, suspension=ps)
     layouts, results = {}, {}
     for lay in st.LAYOUTS:
-        geom = st.load_geometry(source, layout=lay, suspension=ps)
-        results[lay] = st.analyse(geom)
+        try:
+            results[lay] = st.analyse(st.load_geometry(source, layout=lay, suspension=ps))
+        except IcsusError as err:  # a layout these points do not assemble is a finding
+            layouts[lay] = {"error": str(err)}
+            continue
         layouts[lay] = _figures(results[lay])
-    geom = st.load_geometry(source, layout="four-rod", suspension=ps)
-    opt = st.optimize_bump_steer(geom)
-    res_opt = st.analyse(geom.with_values(**opt.design))
-    # what moving the free points alone would do to the ratio (no constraint): its cost in ratio
-    free_ratio = {}
-    for k, (lo, hi) in opt.boxes.items():
-        r = [st.Linkage(geom.with_values(**{k: x})).taylor()["steering_ratio"] for x in (lo, hi)]
-        free_ratio[k] = max(r) - min(r)
+    opt = st.optimize_bump_steer(default)
+    res_opt = opt.result
+    v0 = default.values
     optimum = {
         **opt.record(),
-        "ratio_change_over_box": free_ratio,
         "after": _figures(res_opt),
         "moved_mm": {k: (v - opt.start[k]) * 1e3 for k, v in opt.design.items()},
-        "at_box_edge": sorted(
-            k for k, v in opt.design.items() if min(v - opt.boxes[k][0], opt.boxes[k][1] - v) < 1e-6
-        ),
+        "static_ratio_start": results[default.layout].static["steering_ratio"]
+        if default.layout in results
+        else float("nan"),
+        "steer_lock_deg": math.degrees(v0["steer_lock"]),
     }
     return SteeringNumbers(
         layouts=layouts,
         optimum=optimum,
+        default=default.layout,
         linkage_set=source,
         figure_data={"results": results, "optimum": res_opt},
     )
 
 
 def conclusions(nums: SteeringNumbers) -> list[str]:
-    """What the numbers say about bump steer, its cure and its cost."""
-    four, opt = nums.layouts["four-rod"], nums.optimum
+    """What the numbers say: the thesis's lock-up, the mobile default, the optimum and its cost."""
+    out = []
+    four = nums.layouts.get(THESIS, {})
+    if "error" in four:
+        out.append(
+            f"The thesis's four-rod linkage does not assemble on these points: {four['error']}"
+        )
+    elif four:
+        locks = four["mobility"] < 2
+        out.append(
+            f"The thesis's four-rod linkage (Fig 5.3) has mobility {four['mobility']} "
+            f"(Kutzbach-Gruebler {four['gruebler']}, {four['mobility_static']} at static "
+            "straight-ahead from the Jacobian's rank)"
+            + (
+                f": it locks. With the loop closed on each stage's first rod, the "
+                f"{four['locking_rod']} rod would have to change length by up to "
+                f"{four['rod_length_mismatch_mm']:.1f} mm over travel x steer, so with rigid rods "
+                "the steering locks the front suspension; the thesis's paired rods need one rod "
+                "per stage, a sliding end or compliance."
+                if locks
+                else ": it steers and rides on these points."
+            )
+        )
+    d = nums.layouts.get(nums.default, {})
     ok = ACCEPTABLE_DEG_PER_10MM
-    peak0 = four["peak_bump_steer_deg_per_10mm"]
-    out = [
-        f"The thesis-style four-rod linkage steers the wheel with suspension travel: bump steer "
-        f"{four['bump_steer_deg_per_10mm']:+.2f} deg per 10 mm at static ride height, peak "
-        f"{peak0:.2f} deg per 10 mm over the travel range, "
-        + ("above" if peak0 > ok else "within")
-        + f" the {ok:g} deg per 10 mm a designer would accept."
-    ]
-    peak1 = opt["peak_bump_steer_deg_per_10mm"]
-    moved = ", ".join(f"{k} {v:+.0f} mm" for k, v in opt["moved_mm"].items())
-    out.append(
-        f"IPOPT moves the handlebar lever's joint ({moved}) and cuts the peak bump steer by a "
-        f"factor {opt['improvement_factor']:.1f} to {peak1:.3f} deg per 10 mm at the same steering "
-        f"ratio ({opt['steering_ratio']:.4f} vs target {opt['steering_ratio_target']:.4f}; KKT "
-        f"stationarity {opt['kkt']['stationarity']:.1e})"
-        + (
-            f"; it stops at the packaging box ({', '.join(opt['at_box_edge'])}), so the box, "
-            "not the linkage, limits the cure"
-            if opt["at_box_edge"]
-            else ""
-        )
-        + "."
-    )
-    spread = max(opt.get("ratio_change_over_box", {}).values(), default=float("nan"))
-    if spread < 1e-9:
+    if d and "error" not in d:
+        c_lo, c_hi = d["caster_range_deg"]
+        t_lo, t_hi = d["trail_range_mm"]
         out.append(
-            "The cure costs no steering ratio: across each packaging box the free coordinates "
-            f"change the static ratio by at most {spread:.1e} (the head and bracket axes are "
-            "parallel, so the joint's side-view position leaves the lever ratio alone); its cost "
-            "is packaging, the lever's joint moved towards the swingarm pivot."
+            f"The default {nums.default} layout has mobility {d['mobility']}: it steers and "
+            f"rides. Its kingpin keeps its caster ({c_lo:.2f}-{c_hi:.2f} deg over the travel) and "
+            f"trail stays at {t_lo:.0f}-{t_hi:.0f} mm with the handlebar straight, but the "
+            f"thesis's rod points give it bump steer {d['bump_steer_deg_per_10mm']:+.2f} deg per "
+            f"10 mm at static and a peak of {d['peak_bump_steer_deg_per_10mm']:.2f} over travel x "
+            f"steer (+-{d['steer_lock_deg']:.0f} deg of lock), "
+            + ("above" if d["peak_bump_steer_deg_per_10mm"] > ok else "within")
+            + f" the {ok:g} deg per 10 mm a designer would accept."
         )
-    elif math.isfinite(spread):
+    arm = nums.layouts.get("relay-rod", {})
+    if arm and "error" not in arm:
+        c_lo, c_hi = arm["caster_range_deg"]
+        t_lo, t_hi = arm["trail_range_mm"]
         out.append(
-            f"The free coordinates would change the static ratio by up to {spread:.3f} across "
-            "their boxes; the ratio constraint is what the optimum trades bump steer against."
+            f"With the kingpin on the swingarm alone (relay-rod) caster follows the arm, "
+            f"{c_lo:.1f}-{c_hi:.1f} deg, and trail {t_lo:.0f}-{t_hi:.0f} mm over the travel: the "
+            "parallelogram's upper arm is what keeps rake and trail."
         )
-    m0, m1 = four["mirrored_rod_mismatch_mm"], opt["after"]["mirrored_rod_mismatch_mm"]
-    out.append(
-        f"The thesis's paired rods over-constrain each stage: the mirrored rod of a pair would have "
-        f"to change length by up to {m0:.1f} mm over the workspace (static geometry), "
-        f"{m1:.1f} mm after the optimization; the pair only works with compliance or a mirror-"
-        "compatible geometry."
-    )
-    lo, hi = four["trail_range_mm"]
-    clo, chi = four["caster_range_deg"]
-    out.append(
-        f"With the kingpin fixed in the swingarm, caster follows the swingarm angle: "
-        f"{clo:.1f}-{chi:.1f} deg and trail {lo:.0f}-{hi:.0f} mm over the travel range (static "
-        f"{four['trail_mm']:.0f} mm); no linkage geometry changes that."
-    )
+    opt = nums.optimum
+    if opt:
+        moved = ", ".join(f"{k} {v:+.0f} mm" for k, v in opt["moved_mm"].items())
+        act = [a["text"] for a in opt["active_bounds"]]
+        line = (
+            f"IPOPT moves the rod ends ({moved}) and cuts the peak bump steer over the whole "
+            f"travel x steer range by a factor {opt['improvement_factor']:.1f}, to "
+            f"{opt['bump_steer_peak_deg_per_10mm']:.3f} deg per 10 mm (straight ahead "
+            f"{opt['bump_steer_peak_straight_ahead_deg_per_10mm']:.3f}), at the static ratio "
+            f"{opt['steering_ratio']:.4f} (target {opt['steering_ratio_target']:.4f}) with caster "
+            f"constant to {opt['caster_range_deg']:.3f} deg and trail to "
+            f"{opt['trail_range_m'] * 1e3:.2f} mm (KKT stationarity {opt['kkt']['stationarity']:.1e}); "
+            + ("active: " + "; ".join(act) if act else "no bound is active")
+            + "."
+        )
+        lb = opt.get("larger_box")
+        if lb and "error" not in lb:
+            line += (
+                f" The optimum sits on the packaging box: a box of +-{lb['box_m'] * 1e3:.0f} mm "
+                f"gives {lb['bump_steer_peak_deg_per_10mm']:.3f} deg per 10 mm ({lb['gain']:+.0%})."
+            )
+        elif lb:
+            line += f" The optimum sits on the packaging box; a larger box: {lb['error']}"
+        out.append(line)
+        lo, hi = opt["steering_ratio_range"]
+        out.append(
+            f"Its cost: the steering ratio varies over the steer range by {lo:.3f}-{hi:.3f} "
+            f"(band +-{opt['steering_ratio_band']:.0%}), and the rod ends move by up to "
+            f"{max(abs(v) for v in opt['moved_mm'].values()):.0f} mm, a packaging question; "
+            + (
+                "the peak is still above the acceptable bump steer."
+                if opt["bump_steer_peak_deg_per_10mm"] > ok
+                else "the peak is within the acceptable bump steer."
+            )
+        )
     return out
 
 
 def render(rep: Report, nums: SteeringNumbers) -> None:
-    """Table of both layouts and the optimum, figures of the linkage and of delta against travel."""
+    """Table of every layout and the optimum, figures of the linkage and against travel."""
     from .. import steering as st
 
     rep.heading("Steering linkage (thesis §6)")
     rep.para(
         "The hub-centre steering of the thesis's Fig 5.3 (handlebar lever, a tie-rod pair to a "
         "bracket on the front swingarm, a second pair to the hub carrier, kingpin at the axle) "
-        "and the single-rod Tesi/Vyrus layout, solved exactly by Newton on the emitted loop "
-        f"closure; the linkage points are the {nums.linkage_set} set's [steering] table "
+        "and the layouts that can move: one rod per stage (relay-rod), ball-and-slider second "
+        "rods (slider-pair), the single-rod Tesi/Vyrus layout, and the default: one rod per stage "
+        "with the hub carrier on a parallelogram. Each is solved exactly by Newton on the emitted "
+        "loop closure over the travel and the steer range (the wheel's lock each side at static "
+        f"ride height); the linkage points are the {nums.linkage_set} set's [steering] table "
         "(estimates, kingpin at GSX-R1000 rake and trail), laid out for the front swingarm of "
-        "this report's parameters."
+        "this report's parameters. Mobility is the number of coordinates minus the rank of "
+        "every rod's constraint Jacobian, its least over static and the grid."
     )
     rows = []
-    for name, f in (*nums.layouts.items(), ("four-rod optimized", nums.optimum["after"])):
+    entries = [*nums.layouts.items(), (f"{nums.default} optimized", nums.optimum.get("after"))]
+    for name, f in entries:
+        if not f:
+            continue
+        if "error" in f:
+            rows.append((name, "-", "-", "-", "-", "-", "-", "-", "does not assemble"))
+            continue
         rows.append(
             (
                 name,
+                f["mobility"],
+                f"{f['rod_length_mismatch_mm']:.1f}",
                 f["steering_ratio"],
                 f["bump_steer_deg_per_10mm"],
                 f["peak_bump_steer_deg_per_10mm"],
-                f["trail_mm"],
+                f"{f['caster_range_deg'][0]:.1f}-{f['caster_range_deg'][1]:.1f}",
                 f"{f['trail_range_mm'][0]:.0f}-{f['trail_range_mm'][1]:.0f}",
-                f["mirrored_rod_mismatch_mm"],
                 f"{f['loop_closure_residual_m']:.1e}",
             )
         )
     rep.table(
         (
             "layout",
+            "mobility",
+            "rod mismatch [mm]",
             "ratio [-]",
             "bump steer [deg/10 mm]",
-            "peak [deg/10 mm]",
-            "trail [mm]",
+            "peak over travel x steer [deg/10 mm]",
+            "caster over travel [deg]",
             "trail over travel [mm]",
-            "mirrored rod mismatch [mm]",
             "closure residual [m]",
         ),
         rows,
     )
     res = nums.figure_data.get("results", {})
     if res:
-        path = rep.figures / "steering_linkage.png"
-        st.plot_linkage(res["four-rod"], path)
-        rep.figure(path, "The four-rod linkage straight ahead at full droop, static and full bump.")
-        for key, r in (("start", res["four-rod"]), ("optimum", nums.figure_data["optimum"])):
+        if nums.default in res:
+            path = rep.figures / "steering_linkage.png"
+            st.plot_linkage(res[nums.default], path)
+            rep.figure(
+                path,
+                f"The {nums.default} linkage straight ahead at full droop, static and full bump.",
+            )
+        curves = {k: res[k] for k in (THESIS, nums.default) if k in res}
+        curves[f"{nums.default} optimized"] = nums.figure_data["optimum"]
+        path = rep.figures / "steering_travel.png"
+        st.plot_travel_curves(curves, path)
+        rep.figure(
+            path,
+            "Bump steer (straight ahead and at the locks), trail and caster against travel: the "
+            "thesis's four-rod (closed on its first rods), the mobile default and its optimum.",
+        )
+        for key, r in (("start", res.get(nums.default)), ("optimum", nums.figure_data["optimum"])):
+            if r is None:
+                continue
             path = rep.figures / f"steering_delta_{key}.png"
             st.plot_curves(r, path)
-            rep.figure(path, f"Steer angle and bump steer against travel, four-rod {key}.")
+            rep.figure(path, f"Steer angle and bump steer against travel, {nums.default} {key}.")
     for text in conclusions(nums):
         rep.conclude(text)
     rep.numbers.update({"steering": numbers_of(nums)})
