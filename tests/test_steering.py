@@ -711,3 +711,29 @@ def test_report_lays_the_linkage_of_the_set_with_the_same_front_arm():
     assert linkage_set(builtin("sport-chain")) == "sport-chain"
     assert linkage_set(builtin("sport-chain").with_values(k=1e4)) == "sport-chain"  # same arm
     assert linkage_set(builtin("sport-chain").with_values(l1=0.47)) == "sport"  # no set has it
+
+
+@pytest.mark.slow
+def test_cli_optimize_json_describes_the_optimum_with_its_active_bounds(capsys):
+    assert main(["steering", "--optimize", "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["layout"] == "parallelogram" and rec["mobility"] == 2
+    assert rec["rod_length_mismatch_max_m"] <= 1e-9 and rec["caster_range_deg"] <= 0.5
+    assert (
+        rec["bump_steer_peak_deg_per_10mm"]
+        <= 1.05 * rec["bump_steer_peak_straight_ahead_deg_per_10mm"]
+    )
+    assert rec["bump_steer_peak_deg_per_10mm"] < rec["start"]["bump_steer_peak_deg_per_10mm"] / 5
+    assert rec["active_bounds"] == rec["optimize"]["active_bounds"]
+    assert {a["kind"] for a in rec["active_bounds"]} <= {
+        "box",
+        "ratio",
+        "ratio band",
+        "caster",
+        "trail",
+        "transmission",
+    }
+    assert rec["optimize"]["bump_steer_peak_deg_per_10mm"] == pytest.approx(
+        rec["bump_steer_peak_deg_per_10mm"], rel=1e-12
+    )
+    json.dumps(rec, allow_nan=False)
