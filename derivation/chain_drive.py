@@ -10,13 +10,16 @@ from the geometry alone:
   contact, ``rho2`` below the axle);
 * the moment balance of the rear swingarm with its wheel about the pivot, now with the chain pull
   acting along the chain line, solved for the wheel load ``R2`` as in :mod:`derivation.free_bodies`;
-* the anti-squat ratio: the share of the steady load transfer ``Ft2*H/(L1+L2)`` that the drive
-  forces' moment about the pivot carries without changing the spring force.
+* the anti-squat ratio: the share of the steady load transfer ``Ft2*Hg/(L1+L2)`` that the drive
+  forces' moment about the pivot carries without changing the spring force. ``Hg`` is the whole
+  machine's centre-of-mass height, ``(m H + m1 rho1 + m2 rho2)/(m + m1 + m2)`` with the unsprung
+  masses at their axles, as the textbooks take it (:data:`CITATION`) and as the tyred models'
+  steady load transfer is (:func:`derivation.tyred.longitudinal_inertia`).
 
 The anti-squat ratio is checked in ``tests/test_chain_drive.py`` against the closed-form squat
 ratio tan(tau)/tan(sigma) of the graphical construction (:data:`CITATION`): the squat line runs
 from the rear contact through the intersection of the chain line with the swingarm line (pivot to
-axle), tan(sigma) = H/(L1+L2).
+axle), tan(sigma) = Hg/(L1+L2).
 
 Every corrected generated model uses this stage (:func:`free_bodies_with_chain` for the linear
 models at the reference geometry, :func:`pull` at the current configuration for the exact ones).
@@ -217,11 +220,18 @@ def derive() -> ChainDrive:
 
 
 def _load_transfer(wheel: sp.Symbol, force: sp.Symbol) -> sp.Expr:
-    """d(wheel load)/d(force) in steady motion (no heave or pitch acceleration), from the whole
-    body with only ``force`` of the drive and brake forces acting."""
-    wb = balances.derive()
+    """d(wheel load)/d(force) in steady motion (no heave or pitch acceleration) of the whole
+    machine with only ``force`` of the drive and brake forces acting: the sprung mass and the
+    unsprung masses, whose d'Alembert forces act at their axles (the tyred models' balance), so
+    the transfer is ``force*Hg/(L1+L2)`` with ``Hg`` the whole machine's centre-of-mass height."""
+    from . import tyred  # tyred builds on this module
+
+    inertia = tyred.longitudinal_inertia()
+    wb = balances.derive(inertia.body_loads)
     others = {f: 0 for f in (S.Ft2, S.Fb1, S.Fb2) if f != force}
+    acc = {S.xddot: inertia.acceleration.subs(others)}
     steady = {S.yddot: 0, S.thetaddot: 0, **others}
+    wb = type(wb)(*(sp.Eq(e.lhs, e.rhs.subs(acc)) for e in (wb.heave, wb.surge, wb.pitch)))
     sol = sp.solve(
         [(wb.heave.rhs - wb.heave.lhs).subs(steady), (wb.pitch.rhs - wb.pitch.lhs).subs(steady)],
         [S.R1, S.R2],
@@ -234,8 +244,9 @@ def _ratio(wheel_load: sp.Expr) -> sp.Expr:
     """Anti-squat ratio of a solved rear wheel load R2(F2, Ft2): the drive's share of the transfer.
 
     At fixed spring force F2, traction raises R2 by dR2/dFt2 through the drive forces' moment about
-    the pivot; the steady load transfer raises it by Ft2*H/(L1+L2). Their ratio is the share of
-    the transfer that needs no change of the spring force (1 = no squat, > 1 the rear extends).
+    the pivot; the steady load transfer of the whole machine raises it by Ft2*Hg/(L1+L2). Their
+    ratio is the share of the transfer that needs no change of the spring force (1 = no squat,
+    > 1 the rear extends): tan(tau)/tan(sigma) of the squat-line construction.
     """
     return sp.diff(wheel_load, S.Ft2) / _load_transfer(S.R2, S.Ft2)
 
@@ -247,7 +258,7 @@ def anti_squat() -> sp.Expr:
 
 def anti_dive() -> sp.Expr:
     """Anti-dive ratio of the front arm under the front brake: the share of the steady load
-    transfer ``Fb1*H/(L1+L2)`` onto the front wheel that the brake force's moment about the pivot
+    transfer ``Fb1*Hg/(L1+L2)`` of the whole machine onto the front wheel that the brake force's moment about the pivot
     carries at fixed spring force (the caliper on the arm; 1 = no dive)."""
     front = free_bodies.swingarm_balances()["front"].wheel_load
     return sp.simplify(sp.diff(front, S.Fb1) / _load_transfer(S.R1, S.Fb1))

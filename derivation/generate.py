@@ -291,8 +291,8 @@ def drive_module(versions: dict[str, str]) -> str:
     """Anti-squat (chain drive, the shaft its zero case) and anti-dive, from derivation/chain_drive.py."""
     ratios = {"anti_squat": chain_drive.anti_squat(), "anti_dive": chain_drive.anti_dive()}
     docs = {
-        "anti_squat": "Anti-squat ratio of the rear arm with the chain drive (1 = no squat).",
-        "anti_dive": "Anti-dive ratio of the front arm under the front brake (1 = no dive).",
+        "anti_squat": "Anti-squat ratio of the rear arm with the chain drive, whole-machine CoM (1 = no squat).",
+        "anti_dive": "Anti-dive ratio of the front arm under the front brake, whole-machine CoM (1 = no dive).",
     }
     functions, names = [], {}
     for name, expr in ratios.items():

@@ -2,9 +2,10 @@
 
 Closed form: the squat line runs from the rear contact through the point where the chain's upper
 run meets the swingarm line (pivot to axle); the anti-squat (squat) ratio is tan(tau)/tan(sigma)
-with tan(tau) the squat line's slope and tan(sigma) = H/(L1+L2) the load-transfer slope
-(derivation.chain_drive.CITATION). The test computes it with plain numpy from the angles of the
-tangent, independently of derivation/chain_drive.py.
+with tan(tau) the squat line's slope and tan(sigma) = Hg/(L1+L2) the load-transfer slope of the
+whole machine, Hg = (m H + m1 rho1 + m2 rho2)/(m + m1 + m2) its centre-of-mass height with the
+unsprung masses at their axles (derivation.chain_drive.CITATION). The test computes it with plain
+numpy from the angles of the tangent, independently of derivation/chain_drive.py.
 """
 
 from __future__ import annotations
@@ -19,7 +20,14 @@ import icsus
 from derivation import chain_drive, family, free_bodies
 from derivation.symbols import S
 
-NAMES = ("r2", "h2", "rho2", "xs2", "zs2", "rs1", "rs2", "H", "L1", "L2")
+NAMES = ("r2", "h2", "rho2", "xs2", "zs2", "rs1", "rs2", "H", "L1", "L2", "m", "m1", "m2", "rho1")
+
+
+def centre_of_mass_height(g) -> float:
+    """The whole machine's: the sprung mass at H, the unsprung masses at their axles."""
+    return (g["m"] * g["H"] + g["m1"] * g["rho1"] + g["m2"] * g["rho2"]) / (
+        g["m"] + g["m1"] + g["m2"]
+    )
 
 
 def sprocket_radius(teeth: int, pitch: float = 0.015875) -> float:
@@ -42,7 +50,7 @@ def closed_form(g: dict[str, float], upper: bool = True) -> float:
     t, s = np.linalg.solve(np.column_stack([u, -np.array([bx, by])]), -q)
     c = q + t * u
     tan_tau = (c[1] + g["h2"]) / (c[0] + g["r2"])
-    return tan_tau / (g["H"] / (g["L1"] + g["L2"]))
+    return tan_tau / (centre_of_mass_height(g) / (g["L1"] + g["L2"]))
 
 
 @pytest.fixture(scope="module")
@@ -65,6 +73,10 @@ def geometries(n: int, seed: int = 14):
             "H": rng.uniform(0.55, 0.75),
             "L1": rng.uniform(0.65, 0.8),
             "L2": rng.uniform(0.6, 0.75),
+            "m": rng.uniform(120.0, 260.0),
+            "m1": rng.uniform(10.0, 30.0),
+            "m2": rng.uniform(12.0, 35.0),
+            "rho1": rng.uniform(0.28, 0.32),
         }
 
 
@@ -83,20 +95,25 @@ def test_chain_tension_is_traction_times_tyre_over_sprocket_radius():
 
 
 def test_shaft_drive_ratio_is_the_swingarm_slope_over_the_load_transfer_slope():
-    assert sp.simplify(chain_drive.anti_squat_shaft() - S.h2 * (S.L1 + S.L2) / (S.H * S.r2)) == 0
+    hg = (S.m * S.H + S.m1 * S.rho1 + S.m2 * S.rho2) / (S.m + S.m1 + S.m2)
+    assert sp.simplify(chain_drive.anti_squat_shaft() - S.h2 * (S.L1 + S.L2) / (hg * S.r2)) == 0
+    assert sp.simplify(chain_drive.anti_dive() - S.h1 * (S.L1 + S.L2) / (hg * S.r1)) == 0
 
 
 def test_chain_lowers_the_sport_anti_squat_into_the_usual_range(derived):
     """On the sport set's rear geometry, a chain (17/42 sprockets, countershaft 70 mm ahead of
-    and 15 mm above the pivot: estimates) brings the shaft-drive 144 % down to 90 %, inside the
-    80-120 % of real sport bikes."""
+    and 15 mm above the pivot: estimates) brings the shaft-drive 160 % down to 100 %, inside the
+    80-120 % of real sport bikes (the whole machine's centre of mass, 0.640 m high)."""
     g = {"r2": 0.57119, "h2": 0.41572, "rho2": 0.315, "xs2": 0.07, "zs2": 0.015,
          "rs1": sprocket_radius(17), "rs2": sprocket_radius(42), "H": 0.71, "L1": 0.732,
-         "L2": 0.673}  # fmt: skip
-    shaft = g["h2"] * (g["L1"] + g["L2"]) / (g["H"] * g["r2"])
+         "L2": 0.673, "m": 229.0, "m1": 22.0, "m2": 26.0, "rho1": 0.3}  # fmt: skip
+    assert centre_of_mass_height(g) == pytest.approx(0.640, abs=5e-4)  # Cossalter Table 7.2
+    shaft = g["h2"] * (g["L1"] + g["L2"]) / (centre_of_mass_height(g) * g["r2"])
     chain = derived(*(g[n] for n in NAMES))
-    assert shaft == pytest.approx(1.44, abs=0.01)
-    assert chain == pytest.approx(0.9015, abs=1e-4)
+    assert shaft == pytest.approx(1.597, abs=1e-3)
+    assert chain == pytest.approx(0.9995, abs=1e-4)
+    # the sprung centre of mass alone (0.710 m) would give the 0.9015 of the earlier definition
+    assert chain * centre_of_mass_height(g) / g["H"] == pytest.approx(0.9015, abs=1e-4)
 
 
 # --- the shaft drive is the chain's zero case ---
@@ -171,8 +188,9 @@ def _chain_set():
 
 def _geometry(m, ps) -> dict[str, float]:
     """The closed form's inputs: the linear model's own, or the exact model's equivalent linear
-    geometry at its reference (statics r2, h2, L1, L2; H and the sprockets are its parameters)."""
-    g = {n: ps[n] for n in ("rho2", "xs2", "zs2", "rs1", "rs2", "H")}
+    geometry at its reference (statics r2, h2, L1, L2; H, the masses and the sprockets are its
+    parameters)."""
+    g = {n: ps[n] for n in ("rho2", "xs2", "zs2", "rs1", "rs2", "H", "m", "m1", "m2", "rho1")}
     if m.kinematics == "linear":
         return g | {n: ps[n] for n in ("r2", "h2", "L1", "L2")}
     st = np.array(m.statics(ps.vector(m.parameter_names))).ravel()
@@ -185,16 +203,20 @@ def test_generated_anti_squat_from_the_steady_traction_response_is_the_closed_fo
     """Conventional layout, rigid wheels, the chain set. The rear load under traction is the part
     the suspension's deflection carries, C_R2 dx (for the linear model the spring force change
     times its lever ratio dR2/dF2), plus the drive's direct part D_R2 (at fixed configuration,
-    i.e. fixed spring force). Anti-squat is the drive's share of the load transfer
-    H/(L1+L2) per newton. Linear model: under a constant traction the steady rear load rises by
-    exactly that transfer, so anti-squat = 1 - C_R2 dx / dR2, read off the steady state. Exact
-    model, linearized at its reference: its steady transfer also holds the geometric stiffness
-    of the static loads (contacts and lever arms move with the pitch), so the drive's share is
-    read from D_R2 against the transfer at the reference geometry."""
+    i.e. fixed spring force). Anti-squat is the drive's share of the whole machine's load
+    transfer Hg/(L1+L2) per newton, which is the tyred model's steady response (below; the rigid
+    model's machine is its sprung mass alone, whose transfer is H/(L1+L2)). Linear model: under
+    a constant traction the rigid model's steady rear load rises by H/(L1+L2), of which
+    1 - C_R2 dx / dR2 is the drive's part, read off the steady state. Exact model, linearized at
+    its reference: its steady transfer also holds the geometric stiffness of the static loads
+    (contacts and lever arms move with the pitch), so the drive's share is read from D_R2."""
     m = icsus.model("conventional", kin, "rigid")
     ps = _chain_set()
     g = _geometry(m, ps)
-    transfer = g["H"] / (g["L1"] + g["L2"])
+    sprung = g["H"] / (g["L1"] + g["L2"])
+    transfer = centre_of_mass_height(g) / (g["L1"] + g["L2"])
+    if kin == "linear":
+        assert transfer == pytest.approx(_tyred_steady_transfer("conventional", ps), rel=1e-12)
     ss = icsus.linearize(m, ps)
     j = ss.input_names.index("Ft2")
     dx = -np.linalg.solve(ss.A, ss.B[:, j])  # steady state change per newton of traction
@@ -203,16 +225,43 @@ def test_generated_anti_squat_from_the_steady_traction_response_is_the_closed_fo
     drive = ss.D[row["R2"], j]
     dR2 = through_suspension + drive
     if kin == "linear":
-        assert dR2 == pytest.approx(transfer, rel=1e-12)
+        assert dR2 == pytest.approx(sprung, rel=1e-12)
         cR2, cF2 = ss.C[row["R2"]], ss.C[row["F2"]]  # R2 = F2 d2/r2 + drive: the lever ratio
         lever = cR2[0] / cF2[0]
         np.testing.assert_allclose(cR2, lever * cF2, rtol=1e-12, atol=1e-12 * abs(cR2).max())
-        got = 1.0 - lever * (cF2 @ dx) / dR2
+        got = (1.0 - lever * (cF2 @ dx) / dR2) * dR2 / transfer
+        assert got == pytest.approx(drive / transfer, rel=1e-12)
     else:
-        assert abs(dR2 / transfer - 1) > 1e-3  # the geometric stiffness is there
+        assert abs(dR2 / sprung - 1) > 1e-3  # the geometric stiffness is there
         got = drive / transfer
     assert got == pytest.approx(closed_form(g), rel=1e-9)
-    assert got == pytest.approx(0.9015, abs=2e-3)  # the 17/42 chain on the sport rear geometry
+    assert got == pytest.approx(0.9995, abs=2e-3)  # the 17/42 chain on the sport rear geometry
+    assert 100 * got == pytest.approx(
+        icsus.checkup.anti_squat(ps), rel=1e-9 if kin == "linear" else 2e-3
+    )
+
+
+def _tyred_steady_transfer(layout: str, ps, force: str = "Ft2", wheel: str = "R2") -> float:
+    """d(tyre load)/d(force) in the steady state of the linear tyred model."""
+    ss = icsus.linearize(icsus.model(layout, "linear", "tyred"), ps)
+    j = ss.input_names.index(force)
+    dx = -np.linalg.solve(ss.A, ss.B[:, j])
+    i = ss.output_names.index(wheel)
+    return float(ss.C[i] @ dx + ss.D[i, j])
+
+
+@pytest.mark.parametrize("layout", ["conventional", "hybrid"])
+@pytest.mark.parametrize("name", ["sport", "sport-chain"])
+def test_the_whole_machine_transfer_is_the_tyred_models_steady_response(layout, name):
+    """The denominator of anti-squat and anti-dive: a steady traction (braking) force F moves
+    F Hg/(L1+L2) onto the rear (front) tyre of the tyred models, Hg the whole machine's
+    centre-of-mass height; the sprung one alone (H) is 11 % off on these sets."""
+    ps = icsus.builtin(name)
+    g = {n: ps[n] for n in ("m", "m1", "m2", "H", "rho1", "rho2")}
+    transfer = centre_of_mass_height(g) / (ps["L1"] + ps["L2"])
+    assert _tyred_steady_transfer(layout, ps) == pytest.approx(transfer, rel=1e-12)
+    assert _tyred_steady_transfer(layout, ps, "Fb1", "R1") == pytest.approx(transfer, rel=1e-12)
+    assert abs(ps["H"] / (ps["L1"] + ps["L2"]) / transfer - 1) > 0.1
 
 
 def test_a_wrong_sign_of_the_chain_pull_is_caught():

@@ -64,11 +64,17 @@ def test_frequencies_match_the_documented_modes(sport):
 def test_anti_squat_and_anti_dive_predict_the_steady_deflection_of_the_generated_model(
     sport, force, fraction
 ):
-    # steady state of the conventional linear model under a constant force F: the load transfer
-    # dR = F H/L meets the wheel rate, less the share the swingarm geometry carries:
-    # wheel rate * contact deflection = dR (percent/100 - 1)
+    # steady state of the conventional linear model (rigid wheels: its machine is the sprung mass)
+    # under a constant force F: the load transfer dR = F H/L meets the wheel rate, less the share
+    # the swingarm geometry carries, F tan(tau) = F (percent/100) Hg/L with Hg the whole
+    # machine's centre-of-mass height (the percentages' definition):
+    # wheel rate * contact deflection = F (percent/100) Hg/L - dR
     L = sport["L1"] + sport["L2"]
-    ps = sport if fraction is None else sport.with_values(h2=sport["r2"] * sport["H"] / L)
+    mass = sport["m"] + sport["m1"] + sport["m2"]
+    hg = (
+        sport["m"] * sport["H"] + sport["m1"] * sport["rho1"] + sport["m2"] * sport["rho2"]
+    ) / mass
+    ps = sport if fraction is None else sport.with_values(h2=sport["r2"] * hg / L)
     m = icsus.model("conventional")
     ss = icsus.linearize(m, ps)
     u = np.zeros(len(ss.input_names))
@@ -80,11 +86,13 @@ def test_anti_squat_and_anti_dive_predict_the_steady_deflection_of_the_generated
     if force == "Ft2":
         pct = ck.anti_squat(ps)
         assert rates["rear"] * (y + ps["L2"] * th) == pytest.approx(
-            dR * (pct / 100 - 1), rel=1e-9, abs=1e-9
+            1000.0 * pct / 100 * hg / L - dR, rel=1e-9, abs=1e-9
         )
     else:
         pct = ck.anti_dive(ps)
-        assert rates["front"] * (y - ps["L1"] * th) == pytest.approx(dR * (pct / 100 - 1), rel=1e-9)
+        assert rates["front"] * (y - ps["L1"] * th) == pytest.approx(
+            1000.0 * pct / 100 * hg / L - dR, rel=1e-9
+        )
     if fraction is not None:
         assert pct == pytest.approx(100.0)
 

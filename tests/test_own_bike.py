@@ -217,3 +217,24 @@ def test_value_kinds_partition_the_set():
     assert sorted(sum(kinds.values(), [])) == sorted(ps)
     assert set(kinds["derived"]) == {"h1", "h2", "rs1", "rs2"}
     assert {"r1", "r2", "xp1", "zp1", "xp2", "zp2"} == set(kinds["default"])
+
+
+# --- one anti-squat and anti-dive ---
+
+
+@pytest.mark.parametrize("name", ["sport", "sport-chain"])
+def test_the_report_states_the_anti_squat_of_params_check(name, capsys):
+    from icsus.report import braking
+
+    ps = icsus.builtin(name)
+    geometry = braking.compute(ps).geometry
+    rc, rec = check_json(name, capsys)
+    assert rc == 0
+    assert 100 * geometry["anti_squat"] == pytest.approx(rec["anti_squat_pct"], rel=1e-12)
+    assert 100 * geometry["anti_dive"] == pytest.approx(rec["anti_dive_pct"], rel=1e-12)
+    # not the sprung-mass shaft formula the report used to state
+    shaft_sprung = 100 * ps["h2"] / ps["r2"] / (ps["H"] / (ps["L1"] + ps["L2"]))
+    assert abs(rec["anti_squat_pct"] - shaft_sprung) > 10.0
+    if name == "sport-chain":  # the figures: 115.1 % and 56.8 %
+        assert rec["anti_squat_pct"] == pytest.approx(115.1, abs=0.05)
+        assert rec["anti_dive_pct"] == pytest.approx(56.8, abs=0.05)

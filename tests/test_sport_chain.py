@@ -17,7 +17,7 @@ import sympy as sp
 
 from derivation import chain_drive
 from derivation.symbols import S
-from icsus.checkup import anti_dive, checkup
+from icsus.checkup import anti_dive, centre_of_mass_height, checkup
 from icsus.params import PARAMETER_SPECS, builtin
 
 NAME = "sport-chain"
@@ -88,23 +88,30 @@ def sprocket_radius(teeth: int) -> float:
 
 
 def test_chain_anti_squat_in_the_sport_bike_range(ps):
-    names = ("r2", "h2", "rho2", "xs2", "zs2", "rs1", "rs2", "H", "L1", "L2")
+    names = ("r2", "h2", "rho2", "xs2", "zs2", "rs1", "rs2", "H", "L1", "L2", "m", "m1", "m2")
+    names += ("rho1",)
     f = sp.lambdify([getattr(S, n) for n in names], chain_drive.anti_squat(), "math")
     # 17/42 sprockets on a 530 chain
     assert ps["rs1"] == pytest.approx(sprocket_radius(17), rel=1e-12)
     assert ps["rs2"] == pytest.approx(sprocket_radius(42), rel=1e-12)
     chain = 100.0 * f(*(ps[n] for n in names))
-    assert chain == pytest.approx(103.9, abs=0.05)
+    assert chain == pytest.approx(115.1, abs=0.05)  # the whole machine's centre of mass
     assert 80.0 <= chain <= 120.0
-    shaft = 100.0 * ps["h2"] * (ps["L1"] + ps["L2"]) / (ps["H"] * ps["r2"])
-    assert shaft == pytest.approx(144.0, abs=0.05)  # the same rear with the thesis's shaft drive
+    assert checkup(ps).anti_squat_pct == pytest.approx(chain, rel=1e-12)  # params check's
+    hg = (ps["m"] * ps["H"] + ps["m1"] * ps["rho1"] + ps["m2"] * ps["rho2"]) / (
+        ps["m"] + ps["m1"] + ps["m2"]
+    )
+    assert centre_of_mass_height(ps) == pytest.approx(hg, rel=1e-15)
+    assert hg == pytest.approx(0.640, abs=5e-4)  # Cossalter Table 7.2's 0.640 m with rider
+    shaft = 100.0 * ps["h2"] * (ps["L1"] + ps["L2"]) / (hg * ps["r2"])
+    assert shaft == pytest.approx(159.7, abs=0.05)  # the same rear with the thesis's shaft drive
 
 
 def test_anti_dive_from_the_low_front_pivot(ps):
     assert ps["h1"] == pytest.approx(ps["rho1"] + ps["l1"] * math.sin(ps["alpha1"]), rel=1e-12)
     assert ps["alpha1"] < 0  # the pivot sits below the axle
     assert 20.0 <= anti_dive(ps) <= 60.0
-    assert anti_dive(ps) == pytest.approx(51.2, abs=0.05)
+    assert anti_dive(ps) == pytest.approx(56.8, abs=0.05)
     assert anti_dive(builtin("sport")) > 150.0  # the set it improves on
 
 

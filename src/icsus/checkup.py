@@ -30,6 +30,7 @@ __all__ = [
     "checkup",
     "anti_squat",
     "anti_dive",
+    "centre_of_mass_height",
     "solve_balance",
 ]
 
@@ -280,22 +281,38 @@ def _percent(name: str, ps: Mapping[str, float]) -> float:
     return 100.0 * float(fn([ps[n] for n in names]))
 
 
+def centre_of_mass_height(ps: Mapping[str, float]) -> float:
+    """The whole machine's centre-of-mass height above the ground [m]: the sprung mass ``m`` at
+    ``H``, the unsprung masses ``m1``, ``m2`` at their axles ``rho1``, ``rho2`` (the height the
+    anti-squat and anti-dive ratios and the tyred models' steady load transfer use)."""
+    names = ("m", "H", "m1", "rho1", "m2", "rho2")
+    missing = [n for n in names if n not in ps]
+    if missing:
+        raise ParameterError(f"the centre of mass needs {', '.join(missing)}")
+    m, m1, m2 = ps["m"], ps["m1"], ps["m2"]
+    return float((m * ps["H"] + m1 * ps["rho1"] + m2 * ps["rho2"]) / (m + m1 + m2))
+
+
 def anti_squat(ps: Mapping[str, float]) -> float:
     """Anti-squat of the rear swingarm in percent, from the generated ``drive.anti_squat``.
 
-    The share of the steady load transfer ``Ft2 H/(L1+L2)`` that the drive forces' moment about
-    the pivot carries at fixed spring force (derivation/chain_drive.py): the traction at the rear
-    contact and the chain pull along the upper run. At 100 % the rear suspension neither squats
-    nor extends at steady traction. It equals the squat ratio tan(tau)/tan(sigma) of the squat-line
-    construction (``icsus_generated.drive.CITATION``), tests/test_chain_drive.py; with the shaft drive (the chain's zero
-    case) the squat line is the swingarm line, ``100 (h2/r2)/(H/(L1+L2))``.
+    The share of the steady load transfer ``Ft2 Hg/(L1+L2)`` of the whole machine (``Hg`` its
+    centre-of-mass height, ``(m H + m1 rho1 + m2 rho2)/(m + m1 + m2)``, as in the textbooks and the
+    tyred models' steady response) that the drive forces' moment about the pivot carries at fixed
+    spring force (derivation/chain_drive.py): the traction at the rear contact and the chain pull
+    along the upper run. At 100 % the rear suspension neither squats nor extends at steady
+    traction. It equals the squat ratio tan(tau)/tan(sigma) of the squat-line construction
+    (``icsus_generated.drive.CITATION``), tests/test_chain_drive.py; with the shaft drive (the
+    chain's zero case) the squat line is the swingarm line, ``100 (h2/r2)/(Hg/(L1+L2))``. The
+    one definition: ``params check``, the report and ``icsus compare`` use it.
     """
     return _percent("anti_squat", ps)
 
 
 def anti_dive(ps: Mapping[str, float]) -> float:
     """Anti-dive of the front swingarm under the front brake in percent, from the generated
-    ``drive.anti_dive`` (the brake force at the front contact, reacted by the arm)."""
+    ``drive.anti_dive`` (the brake force at the front contact, reacted by the arm): the share of
+    the whole machine's load transfer ``Fb1 Hg/(L1+L2)`` it carries, ``100 (h1/r1)/(Hg/(L1+L2))``."""
     return _percent("anti_dive", ps)
 
 

@@ -33,8 +33,10 @@ class BrakingNumbers:
     Fb1_N, ramp_s : float
         The held front brake force [N] and its ramp time [s].
     geometry : dict
-        ``anti_dive`` and ``anti_squat`` (shares of the rigid-body load transfer the arms carry),
-        ``h1_over_r1`` and ``transfer`` = H/(L1+L2).
+        ``anti_dive`` and ``anti_squat`` (shares of the whole machine's load transfer the arms
+        carry: :func:`icsus.checkup.anti_dive`, :func:`icsus.checkup.anti_squat`, the numbers
+        ``params check`` prints, chain or shaft), ``h1_over_r1`` and ``transfer`` = Hg/(L1+L2)
+        with Hg the whole machine's centre-of-mass height.
     layouts : dict
         Layout -> ``peak_theta_deg``, ``t_peak_s``, ``theta_3s_deg``, ``peak_load_transfer_N``,
         ``min_R2_N``, ``lift_off_s`` (wheel -> time or None).
@@ -52,14 +54,16 @@ def compute(ps: Any) -> BrakingNumbers:
     from ..maneuvers import maneuver
 
     man = maneuver("braking")
-    # anti-dive: share of the braking load transfer Fb1*H/(L1+L2) that the front arm's moment
-    # balance (R1 = (F1 d1 + Fb1 h1)/r1) carries without compressing the spring
-    transfer = float(ps["H"] / (ps["L1"] + ps["L2"]))
+    from ..checkup import anti_dive, anti_squat, centre_of_mass_height
+
+    # anti-dive: share of the braking load transfer Fb1*Hg/(L1+L2) of the whole machine that the
+    # front arm's moment balance (R1 = (F1 d1 + Fb1 h1)/r1) carries without compressing the
+    # spring; the one definition of params check (anti-squat with the set's own drive)
     geometry = {
-        "anti_dive": float(ps["h1"] / ps["r1"]) / transfer,
-        "anti_squat": float(ps["h2"] / ps["r2"]) / transfer,
+        "anti_dive": anti_dive(ps) / 100.0,
+        "anti_squat": anti_squat(ps) / 100.0,
         "h1_over_r1": float(ps["h1"] / ps["r1"]),
-        "transfer": transfer,
+        "transfer": centre_of_mass_height(ps) / float(ps["L1"] + ps["L2"]),
     }
     runs = [simulate_design(n, ps, man, DURATION, dt=1e-3) for n in DESIGNS]
     layouts = {}
@@ -92,7 +96,8 @@ def conclusion_geometry(nums: BrakingNumbers) -> str:
     g = nums.geometry
     return (
         f"The front arm's geometry gives {100 * g['anti_dive']:.0f} % anti-dive (h1/r1 = "
-        f"{g['h1_over_r1']:.3f} against H/(L1+L2) = {g['transfer']:.3f}) and the rear arm "
+        f"{g['h1_over_r1']:.3f} against Hg/(L1+L2) = {g['transfer']:.3f}, the whole machine's "
+        "centre of mass) and the rear arm "
         f"{100 * g['anti_squat']:.0f} % anti-squat: "
         + (
             "above 100 % the brake reaction through the front arm extends the front suspension "
