@@ -208,3 +208,103 @@ def test_chunk_size_far_above_the_variant_count(tmp_path, client, finished):
     )
     np.testing.assert_array_equal(_bits(ds), _bits(finished[1]))
     assert ds.attrs["chunks_total"] == 1
+
+
+def _edit_json(path: Path, edit) -> None:
+    doc = json.loads(path.read_text())
+    edit(doc)
+    path.write_text(json.dumps(doc))
+
+
+def _set_dtype(doc, dtype="float32"):
+    doc["data_type"] = dtype
+
+
+def _consolidated_dtype(doc):
+    doc["consolidated_metadata"]["metadata"]["min_R1"]["data_type"] = "float32"
+
+
+def _fill(doc):
+    doc["fill_value"] = 0.0
+
+
+def _attr(doc):
+    doc.setdefault("attributes", {})["units"] = "furlong"
+
+
+def _codec(doc):
+    doc["codecs"] = [c for c in doc["codecs"] if c["name"] == "bytes"]
+
+
+@pytest.mark.parametrize(
+    ("target", "edit"),
+    [
+        ("min_R1/zarr.json", _set_dtype),  # resumed, this gave an all-NaN result and exit 0
+        ("peak_abs_y/zarr.json", _set_dtype),
+        ("completed/zarr.json", lambda d: _set_dtype(d, "uint8")),
+        ("zarr.json", _consolidated_dtype),  # the consolidated copy of the same dtype
+        ("min_R1/zarr.json", _fill),
+        ("min_R1/zarr.json", _attr),
+        ("min_R1/zarr.json", _codec),
+        ("k/zarr.json", _set_dtype),  # a coordinate
+    ],
+)
+def test_edited_zarr_metadata_is_refused_not_trusted(finished, tmp_path, client, target, edit):
+    """Each array's metadata is checked against the SHA-256 record of the store: a plausible
+    edit (valid JSON, a valid dtype) is refused in one line, never read as results."""
+    store = _copy(finished, tmp_path)
+    _edit_json(store / target, edit)
+    for call in (
+        lambda: D.sweep(MODEL, SPORT, VARIES, MAN, METRICS, store=store, client=client),
+        lambda: D.open_dataset(store),
+    ):
+        with pytest.raises(ParameterError) as err:
+            call()
+        msg = str(err.value)
+        assert "\n" not in msg and str(store) in msg and "SHA-256 record" in msg, msg
+
+
+def test_edited_coordinate_data_is_refused(finished, tmp_path, client):
+    import zarr
+
+    store = _copy(finished, tmp_path)
+    arr = zarr.open_array(str(store / "c"), mode="r+")
+    arr[0] = 1.0  # a coordinate's chunk, not covered by any commit record
+    with pytest.raises(ParameterError, match="coordinate data c differs from its record"):
+        D.open_dataset(store)
+
+
+def test_own_attribute_updates_keep_the_record(finished, tmp_path, client):
+    """The store rewrites its metadata itself (set_attributes, the finishing count): the record
+    follows, so a finished store resumes and reopens."""
+    store = _copy(finished, tmp_path)
+    ds = D.open_dataset(store)
+    D.set_attributes(store, D.sweep_dataset(ds).assign_attrs(history="edited by icsus"))
+    again = D.sweep(MODEL, SPORT, VARIES, MAN, METRICS, store=store, client=client)
+    np.testing.assert_array_equal(_bits(again), _bits(finished[1]))
+    assert D.open_dataset(store).attrs["history"] == "edited by icsus"
+
+
+def test_full_disk_at_store_creation_is_one_line(tmp_path, client, monkeypatch):
+    """zarr writing the new store hits ENOSPC: one OutputError naming --store, no traceback, no
+    half store left (it was a 118-line traceback)."""
+    import errno
+
+    from icsus.errors import OutputError
+
+    real = D._create_store
+
+    def full(path, *a, **k):
+        def no_space(*_a, **_k):
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+        monkeypatch.setattr(D, "_write_meta", no_space)
+        return real(path, *a, **k)
+
+    monkeypatch.setattr(D, "_create_store", full)
+    store = tmp_path / "s.zarr"
+    with pytest.raises(OutputError) as err:
+        D.sweep(MODEL, SPORT, VARIES, MAN, METRICS, store=store, client=client)
+    msg = str(err.value)
+    assert msg == f"--store {store}: cannot write (no space left on the device)"
+    assert sorted(p.name for p in tmp_path.iterdir()) == []

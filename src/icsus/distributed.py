@@ -382,6 +382,38 @@ def _template(defn: Mapping[str, Any], values: np.ndarray):
     return describe_dataset(ds, m, from_description(defn["maneuver"]), defn["route"])
 
 
+def _zarr_documents(path: Path) -> dict[str, bytes]:
+    """The raw ``zarr.json`` of the store's root and of each of its arrays, by node name."""
+    out = {"": (path / "zarr.json").read_bytes()}
+    for child in sorted(os.listdir(path)):
+        doc = path / child / "zarr.json"
+        if os.path.isfile(doc):
+            out[child] = doc.read_bytes()
+    return out
+
+
+def _metadata_digests(path: Path) -> dict[str, str]:
+    """SHA-256 of every zarr metadata document of the store (the root's holds the consolidated
+    copies): the record that :class:`_Store` checks before it trusts a dtype, shape or codec."""
+    return {n: hashlib.sha256(b).hexdigest() for n, b in _zarr_documents(path).items()}
+
+
+def _data_digests(group, skip: Sequence[str]) -> dict[str, str]:
+    """SHA-256 of the data of every array but ``skip`` (the coordinates, written once)."""
+    out = {}
+    for name, arr in sorted(group.arrays()):
+        if name not in skip:
+            data = np.ascontiguousarray(np.asarray(arr[...]))
+            out[name] = hashlib.sha256(str(data.dtype).encode() + data.tobytes()).hexdigest()
+    return out
+
+
+def _write_meta(path: Path, meta: Mapping[str, Any]) -> None:
+    from .io import atomic_write_text
+
+    atomic_write_text(path / _META, json.dumps(dict(meta), sort_keys=True))
+
+
 def _refuse(path: Path, why: str) -> ParameterError:
     return ParameterError(
         f"{path}: damaged sweep store ({why}); delete it or choose another --store"
@@ -398,7 +430,17 @@ def _read_meta(path: Path) -> dict[str, Any]:
         ) from None
     except (OSError, ValueError) as exc:
         raise _refuse(path, f"{_META} unreadable: {type(exc).__name__}") from None
-    keys = ("format", "digest", "definition", "chunk_size", "chunk_shape", "shape", "metrics")
+    keys = (
+        "format",
+        "digest",
+        "definition",
+        "chunk_size",
+        "chunk_shape",
+        "shape",
+        "metrics",
+        "zarr_sha256",
+        "data_sha256",
+    )
     if not isinstance(meta, dict) or any(k not in meta for k in keys):
         raise _refuse(path, f"{_META} lacks keys")
     if meta["format"] != _FORMAT:
@@ -414,10 +456,19 @@ class _Store:
 
         self.path = path
         self.meta = _read_meta(path)
+        try:  # every metadata document as recorded (an edited dtype, shape, codec, attribute)
+            found = _metadata_digests(path)
+        except OSError as exc:
+            raise _refuse(path, f"zarr metadata unreadable: {exc.strerror}") from None
+        want = self.meta["zarr_sha256"]
+        if not isinstance(want, dict) or found != want:
+            changed = sorted(
+                set(found) ^ set(want if isinstance(want, dict) else {})
+                | {n for n in found if isinstance(want, dict) and want.get(n) != found[n]}
+            )
+            shown = ", ".join(f"{n or '.'}/zarr.json" for n in changed[:3]) or "its record"
+            raise _refuse(path, f"zarr metadata {shown} differs from its SHA-256 record")
         try:
-            for node in ["", *self.meta["metrics"], "completed"]:  # consolidated copies hide
-                with open(path / node / "zarr.json", encoding="utf-8") as fh:  # damage here
-                    json.load(fh)
             self.group = zarr.open_group(str(path), mode="r+")
             self.arrays = [self.group[m] for m in self.meta["metrics"]]
             self.completed = self.group["completed"]
@@ -427,6 +478,16 @@ class _Store:
             raise _refuse(path, f"zarr metadata unreadable: {type(exc).__name__}") from None
         if not ok:
             raise _refuse(path, "array shapes do not match its definition")
+        try:
+            data = _data_digests(self.group, [*self.meta["metrics"], "completed"])
+        except Exception as exc:  # a damaged coordinate chunk
+            raise _refuse(path, f"coordinates unreadable: {type(exc).__name__}") from None
+        if data != self.meta["data_sha256"]:
+            bad = sorted(n for n in data if data[n] != self.meta["data_sha256"].get(n))
+            raise _refuse(path, f"coordinate data {', '.join(bad) or '?'} differs from its record")
+        cshape = tuple(int(c) for c in self.meta["chunk_shape"])
+        if cshape != _chunk_shape(shape, int(self.meta["chunk_size"])):
+            raise _refuse(path, "chunk layout does not match its chunk size")
         self.shape = shape
         self.regions = _chunk_regions(shape, tuple(int(c) for c in self.meta["chunk_shape"]))
 
@@ -465,6 +526,11 @@ class _Store:
         rec = {"chunk": i, "start": start, "end": end, "sha256": _digest(block)}
         atomic_write_text(self.path / _record_name(i), json.dumps(rec, sort_keys=True))
 
+    def record_metadata(self) -> None:
+        """Record the SHA-256 of the metadata this process has just rewritten (attributes)."""
+        self.meta["zarr_sha256"] = _metadata_digests(self.path)
+        _write_meta(self.path, self.meta)
+
     def invalidate(self, i: int) -> None:
         """Forget chunk ``i`` (before recomputing it)."""
         with contextlib.suppress(FileNotFoundError):
@@ -490,6 +556,8 @@ def _create_store(path: Path, defn: SweepDefinition, template, chunk_size: int) 
     cm = _quiet_zarr()
     try:
         ds.to_zarr(str(tmp), mode="w-", encoding=encoding, consolidated=True, compute=True)
+        zarr.consolidate_metadata(str(tmp))
+        group = zarr.open_group(str(tmp), mode="r")
         meta = {
             "format": _FORMAT,
             "digest": defn.digest,
@@ -498,10 +566,10 @@ def _create_store(path: Path, defn: SweepDefinition, template, chunk_size: int) 
             "chunk_shape": list(cshape),
             "shape": list(shape),
             "metrics": list(defn["metrics"]),
+            "zarr_sha256": _metadata_digests(tmp),
+            "data_sha256": _data_digests(group, [*defn["metrics"], "completed"]),
         }
-        with open(tmp / _META, "w", encoding="utf-8") as fh:
-            json.dump(meta, fh, sort_keys=True)
-        zarr.consolidate_metadata(str(tmp))
+        _write_meta(tmp, meta)
         os.rename(tmp, path)  # a store appears complete or not at all
     except BaseException:
         import shutil
@@ -543,9 +611,11 @@ def _open_store(
         )
     except FileExistsError:
         pass
-    except OSError:
+    except OSError as err:  # a full disk, a read-only folder: one line naming the store
         if not path.exists():
-            raise
+            from .io import _os_error
+
+            raise _os_error("--store", os.fspath(path), err) from None
     if not path.exists():  # pragma: no cover - rename failed without a racing creator
         raise ParameterError(f"cannot create the sweep store {path}")
     return _open_store(path, defn, values, chunk_size)
@@ -655,6 +725,7 @@ def set_attributes(store: str | os.PathLike[str], ds) -> None:
             if name in st.group:
                 st.group[name].attrs.update(_zarr_attrs(ds[name].attrs))
         zarr.consolidate_metadata(str(st.path))
+        st.record_metadata()
     finally:
         cm.__exit__(None, None, None)
 
@@ -681,6 +752,7 @@ def _finish(st: _Store) -> None:
     try:
         st.group.attrs["n_no_equilibrium"] = int(np.isnan(first).sum())
         zarr.consolidate_metadata(str(st.path))
+        st.record_metadata()
     finally:
         cm.__exit__(None, None, None)
 
