@@ -775,12 +775,19 @@ def save_dataset(ds, path: str | os.PathLike[str]) -> None:
 
     A dataset without provenance (``icsus_version``) gets :func:`icsus.formats.provenance`'s
     record (version, this process's command line) in the written file.
+
+    The file is built in memory and written by Python (:func:`icsus.io.atomic_write_bytes`):
+    HDF5 never writes to the destination's file system. Writing there directly, a full disk
+    failed HDF5's flush while closing; the file stayed open inside HDF5, which retried the
+    flush from h5py's ``__dealloc__`` and from its own shutdown at interpreter exit and crashed
+    the process (SIGSEGV, exit 139) after the right one-line error. Now a full disk is one
+    ``OSError`` of a plain write.
     """
     from .formats import provenance
-    from .io import atomic_path
+    from .io import atomic_write_bytes
 
     if "icsus_version" not in ds.attrs:
         ds = ds.assign_attrs({**provenance(), **ds.attrs})
+    data = bytes(ds.to_netcdf(engine=netcdf_engine()))  # an in-memory file image
     os.makedirs(os.path.dirname(os.path.abspath(os.fspath(path))), exist_ok=True)
-    with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine=netcdf_engine())
+    atomic_write_bytes(path, data)
