@@ -128,3 +128,130 @@ def _open_raising_on_write(real_open):
         return fh
 
     return fake
+
+
+# --------------------------------------------------------------------------- compiled cache
+
+needs_cc = pytest.mark.skipif(
+    __import__("icsus.compiled", fromlist=["compiler"]).compiler() is None,
+    reason="no C compiler",
+)
+
+
+def _functions(k: float = 2.0):
+    import casadi as ca
+
+    x = ca.SX.sym("x")
+    return [ca.Function("twice", [x], [k * x])]
+
+
+@pytest.fixture
+def cache(tmp_path, monkeypatch):
+    from icsus import compiled as C
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setattr(C, "_FALLBACK", {})
+    return tmp_path / "cache" / "icsus" / "compiled"
+
+
+def _evaluates(lib_fn, k: float = 2.0) -> None:
+    assert float(lib_fn(3.0)) == pytest.approx(3.0 * k)
+
+
+@needs_cc
+@pytest.mark.parametrize("damage", ["corrupt", "truncated", "foreign", "empty", "no-record"])
+def test_a_damaged_cached_library_is_rebuilt_never_loaded(cache, damage):
+    from icsus import compiled as C
+
+    lib = C.cached_library(_functions(), "key")
+    record = json.loads(Path(f"{lib}.sha256").read_text())
+    assert record["name"] == lib.name and len(record["sha256"]) == 64
+    good = lib.read_bytes()
+    lib.unlink()  # damage a new file: a loaded library must not be written into
+    lib.write_bytes(good)
+    if damage == "corrupt":
+        lib.write_bytes(good[:200] + b"\xff" * 64 + good[264:])
+    elif damage == "truncated":
+        lib.write_bytes(good[: len(good) // 3])
+    elif damage == "empty":
+        lib.write_bytes(b"")
+    elif damage == "no-record":
+        Path(f"{lib}.sha256").unlink()
+    else:  # a valid library of other functions under this name
+        other = C.cached_library(_functions(5.0), "other")
+        lib.write_bytes(other.read_bytes())
+    assert not C._verified(lib)
+    again = C.cached_library(_functions(), "key")
+    assert again == lib and C._verified(lib)
+    _evaluates(C.load_library(_functions(), "key", "twice"))
+
+
+@needs_cc
+@pytest.mark.parametrize("kind", ["file", "fifo", "dangling-link", "file-parent"])
+def test_an_unusable_cache_falls_back_with_one_warning(cache, capsys, kind):
+    from icsus import compiled as C
+
+    cache.parent.mkdir(parents=True)
+    if kind == "file":
+        cache.write_text("not a folder")
+    elif kind == "fifo":
+        os.mkfifo(cache)
+    elif kind == "dangling-link":
+        cache.symlink_to(cache.parent / "nowhere" / "x")
+        (cache.parent / "nowhere").write_text("a file, so the link cannot be followed")
+    else:
+        os.rmdir(cache.parent)
+        cache.parent.write_text("the cache's parent is a file")
+    before = os.lstat(cache if kind != "file-parent" else cache.parent)
+    _evaluates(C.load_library(_functions(), "key", "twice"))
+    _evaluates(C.load_library(_functions(3.0), "key3", "twice"), 3.0)  # warned once only
+    err = capsys.readouterr().err
+    _one_line(err, "warning", str(cache), "temporary folder")
+    after = os.lstat(cache if kind != "file-parent" else cache.parent)
+    assert (after.st_mode, after.st_ino) == (before.st_mode, before.st_ino)  # left alone
+
+
+@needs_cc
+def test_a_read_only_cache_falls_back(cache, capsys, tmp_path):
+    from icsus import compiled as C
+
+    cache.mkdir(parents=True)
+    res = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "ro,size=64k", "tmpfs", str(cache)],
+        capture_output=True,
+        text=True,
+    )
+    if res.returncode != 0:
+        pytest.skip("cannot mount a read-only tmpfs here")
+    try:
+        _evaluates(C.load_library(_functions(), "key", "twice"))
+        _one_line(capsys.readouterr().err, "warning", "Read-only file system")
+    finally:
+        subprocess.run(["umount", "-l", str(cache)], check=False)
+
+
+@needs_cc
+def test_exact_sweep_with_a_corrupt_cache_rebuilds_and_agrees(tmp_path, capsys, monkeypatch):
+    """Through the CLI: a corrupted library in the cache once broke every later exact sweep
+    with a CasADi traceback; now it is rebuilt and the results equal the clean run's."""
+    import xarray as xr
+
+    from icsus import compiled as C
+    from icsus import compiled_sweep as CS
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setattr(CS, "_LOADED", {})
+    args = [*SWEEP[:2], "conventional", "--kinematics", "exact", *SWEEP[3:]]
+    args += ["--vary", "k1=1e5:2e5:3", "--method", "compiled"]
+    assert main([*args, "--out", str(tmp_path / "a.nc")]) == 0
+    libs = sorted((tmp_path / "cache" / "icsus" / "compiled").glob("*.so"))
+    assert libs
+    for lib in libs:  # a new file (this process still maps the old one: never write into it)
+        lib.unlink()
+        lib.write_bytes(b"\x7fELF garbage")
+    CS._LOADED.clear()
+    assert main([*args, "--out", str(tmp_path / "b.nc")]) == 0, capsys.readouterr().err
+    assert capsys.readouterr().err == ""
+    assert all(C._verified(lib) for lib in libs)
+    a, b = (xr.open_dataset(tmp_path / n)["min_R1"].values for n in ("a.nc", "b.nc"))
+    assert a.tobytes() == b.tobytes()

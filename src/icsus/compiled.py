@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import atexit
+import contextlib
+import errno
 import hashlib
+import json
 import os
 import shlex
 import shutil
 import subprocess
+import sys
 import tempfile
 from collections.abc import Sequence
 from functools import lru_cache
@@ -29,6 +34,7 @@ __all__ = [
     "cache_dir",
     "model_fingerprint",
     "cached_library",
+    "load_library",
 ]
 
 
@@ -289,14 +295,70 @@ def cache_dir() -> Path:
     return Path(base) / "icsus" / "compiled"
 
 
+_FALLBACK: dict[str, Path] = {}  # the private folder used when the cache cannot be written
+
+
+def _usable_cache() -> Path:
+    """:func:`cache_dir`, or (with one warning line per process) a private temporary folder
+    when the cache cannot be created or written: a read-only file system, a cache path that
+    is a file, a FIFO or a dangling link."""
+    folder = cache_dir()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        if not folder.is_dir():
+            raise NotADirectoryError(errno.ENOTDIR, "not a folder")
+        probe = tempfile.TemporaryDirectory(dir=folder)  # writable by this process?
+        probe.cleanup()
+        return folder
+    except OSError as err:
+        if "dir" not in _FALLBACK:
+            why = err.strerror or type(err).__name__
+            if os.path.lexists(folder) and not os.path.isdir(folder):
+                from .io import describe_kind
+
+                why = f"it is {describe_kind(folder)}"
+            print(
+                f"icsus: warning: cache {folder} is not usable ({why}); compiled libraries "
+                "are built in a temporary folder for this run",
+                file=sys.stderr,
+            )
+            _FALLBACK["dir"] = Path(tempfile.mkdtemp(prefix="icsus-compiled-"))
+            atexit.register(shutil.rmtree, _FALLBACK["dir"], True)
+        return _FALLBACK["dir"]
+
+
+def _file_digest(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _verified(lib: Path) -> bool:
+    """The cached library is the one this cache built under its name: a regular file whose
+    SHA-256 and name are those recorded beside it (``<lib>.sha256``). A corrupt, truncated,
+    replaced or foreign file, or one without its record, is not used."""
+    try:
+        if not (lib.is_file() and not lib.is_symlink()):
+            return False
+        record = json.loads(Path(f"{lib}.sha256").read_text(encoding="utf-8"))
+        return record == {"name": lib.name, "sha256": _file_digest(lib)}
+    except (OSError, ValueError):
+        return False
+
+
 def cached_library(functions: Sequence[ca.Function], key: str) -> Path:
     """A shared library of ``functions`` (CodeGenerator + cc), built once per source.
 
     The library's name is a digest of ``key`` (callers include :func:`model_fingerprint`), of
     the generated C source itself, the CasADi version and the compiler command, so a changed
-    model, code, CasADi or compiler builds a new one and an unchanged one is reused. The build
-    goes to a temporary name and is renamed into place, so concurrent processes never load half
-    a file.
+    model, code, CasADi or compiler builds a new one and an unchanged one is reused. Nothing on
+    disk is trusted: the library's SHA-256 is stored beside it (``<name>.so.sha256``) and
+    checked before every use, so a corrupt, truncated or foreign file is rebuilt, never loaded.
+    The build goes to a temporary name and is renamed into place (the record after the
+    library), so concurrent processes never load half a file. A cache that cannot be written
+    falls back to a temporary folder with one warning line.
 
     Raises
     ------
@@ -306,8 +368,7 @@ def cached_library(functions: Sequence[ca.Function], key: str) -> Path:
     cc = compiler()
     if cc is None:
         raise CompileError("no C compiler found (set CC or install cc)")
-    folder = cache_dir()
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = _usable_cache()
     with tempfile.TemporaryDirectory(dir=folder) as tmp:
         cg = ca.CodeGenerator("icsus_lib.c", {"with_header": False})
         for f in functions:
@@ -319,7 +380,42 @@ def cached_library(functions: Sequence[ca.Function], key: str) -> Path:
             + source.read_bytes()
         ).hexdigest()[:24]
         lib = folder / f"icsus_{digest}.so"
-        if not lib.exists():
+        if not _verified(lib):
             built = compile_shared(source, Path(tmp, "icsus_lib.so"), cc, CACHE_CFLAGS)
+            record = json.dumps({"name": lib.name, "sha256": _file_digest(built)})
+            Path(tmp, "record").write_text(record, encoding="utf-8")
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(f"{lib}.sha256")  # no record names a library being replaced
+            if os.path.lexists(lib) and not os.path.isfile(lib) or os.path.islink(lib):
+                _remove(lib)  # a FIFO, folder or link where the library goes
             os.replace(built, lib)
+            os.replace(Path(tmp, "record"), f"{lib}.sha256")
     return lib
+
+
+def _remove(path: Path) -> None:
+    if os.path.isdir(path) and not os.path.islink(path):
+        shutil.rmtree(path)
+    else:
+        os.unlink(path)
+
+
+def load_library(functions: Sequence[ca.Function], key: str, name: str) -> ca.Function:
+    """``casadi.external(name, ...)`` of :func:`cached_library`'s verified library.
+
+    Should the loader still refuse the file (it changed between the check and the load), it is
+    rebuilt once; a second refusal is a :class:`CompileError` naming the library.
+    """
+    for attempt in (0, 1):
+        lib = cached_library(functions, key)
+        try:
+            return ca.external(name, str(lib))
+        except RuntimeError as exc:
+            with contextlib.suppress(OSError):
+                os.unlink(f"{lib}.sha256")  # not trusted any more: the next call rebuilds
+            if attempt:
+                first = (str(exc).strip().splitlines() or ["no message"])[0]
+                raise CompileError(
+                    f"the compiled library {lib} cannot be loaded: {first}"
+                ) from None
+    raise AssertionError("unreachable")  # pragma: no cover

@@ -34,7 +34,7 @@ import casadi as ca
 import numpy as np
 
 from ._engine import Maneuver
-from .compiled import cached_library, compiler, model_fingerprint
+from .compiled import compiler, load_library, model_fingerprint
 from .metrics import METRICS, SIGNALS
 from .model import Model
 from .statics import start_state
@@ -318,8 +318,7 @@ def _compiled(model: Model, man: Maneuver, rows: tuple[int, ...], steps) -> ca.F
         if len(_LOADED) > 8:
             _LOADED.clear()
         traj = _trajectory(model, man, rows, steps)
-        lib = cached_library([traj], repr(key))
-        _LOADED[key] = ca.external("icsus_traj", str(lib))
+        _LOADED[key] = load_library([traj], repr(key), "icsus_traj")  # verified, or rebuilt
     return _LOADED[key]
 
 

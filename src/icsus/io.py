@@ -28,7 +28,13 @@ __all__ = [
     "Output",
     "plan_output",
     "safe_file_target",
+    "describe_kind",
 ]
+
+#: Suffixes that name a file, never a folder, in ``--out`` (a command's own suffix is its file).
+FILE_SUFFIXES = frozenset(
+    ".json .nc .csv .png .pdf .svg .xml .toml .txt .c .h .md .zarr .npz .npy .html".split()
+)
 
 _KINDS = {
     stat.S_IFDIR: "a folder",
@@ -41,6 +47,16 @@ _KINDS = {
 
 def _kind(st: os.stat_result) -> str:
     return _KINDS.get(stat.S_IFMT(st.st_mode), "not a regular file")
+
+
+def describe_kind(path: str | os.PathLike[str]) -> str:
+    """What ``path`` is, in words: ``"a FIFO"``, ``"a folder"``, ``"a regular file"``,
+    ``"a dangling symlink"``..."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return "a dangling symlink" if os.path.islink(path) else "missing"
+    return "a regular file" if stat.S_ISREG(st.st_mode) else _kind(st)
 
 
 def _resolve(path: Path, label: str) -> Path:
