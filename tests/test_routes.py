@@ -175,11 +175,13 @@ def test_cli_drive_reaches_simulate_and_sweep(tmp_path, capsys):
     assert rc == 0
     swept = float(xr.open_dataset(tmp_path / "s.nc")["peak_abs_theta"].values.ravel()[0])
     assert swept == pytest.approx(simulated("--set", "xs2=0.05"), rel=1e-6)
+    capsys.readouterr()
     rc = main(
         ["sweep", *common, "--vary", "xs2=0.05:0.06:2", "--drive", "shaft", "--quiet"]
         + ["--metric", "peak_abs_theta", "--out", str(tmp_path / "t.nc")]
     )
-    assert rc == 0  # --drive shaft, then the sweep moves the engine sprocket off the pivot
+    assert rc == 2  # the shaft drive takes no sprocket geometry: --vary refuses it like --set
+    assert "shaft drive, which does not use the sprocket" in capsys.readouterr().err
 
 
 def test_no_equilibrium_is_refused_by_every_route():
@@ -294,8 +296,9 @@ def test_every_model_parameter_reaches_the_batch_vector():
         m = icsus.model(*key)
         names = [*m.parameter_names, *man.inputs]
         for n in names:
-            vals = np.array([[PS[n] * 1.01 + 1e-3]])
-            P, A = E.variant_vectors(m, man, PS, [n], vals)
+            base = CHAIN if n in PR.SPROCKET_NAMES else PS  # a shaft set takes no sprocket
+            vals = np.array([[base[n] * 1.01 + 1e-3]])
+            P, A = E.variant_vectors(m, man, base, [n], vals)
             full = np.concatenate([P[:, 0], A[:, 0]])
             assert full[names.index(n)] == vals[0, 0], (key, n)
 

@@ -14,7 +14,7 @@ from .errors import ManeuverError, ParameterError
 from .limits import MIN_DURATION
 from .metrics import SIGNALS, WK_SIGNAL, discard_index, wk_realization
 from .model import Model
-from .params import check_values, depends_on, variants
+from .params import check_drive_use, check_values, depends_on, is_shaft_set, variants
 from .statics import start_state
 
 __all__ = [
@@ -477,6 +477,8 @@ def check_names(
     dup = sorted({n for n in names if list(names).count(n) > 1})
     if dup:
         raise ParameterError(f"parameter(s) {', '.join(dup)} given more than once")
+    if base is not None:  # the shaft drive takes no sprocket geometry (as --set refuses it)
+        check_drive_use("shaft" if is_shaft_set(base) else "chain", names, "parameter")
 
 
 def road_signals(model: Model, man: Maneuver, params: Mapping[str, float] | np.ndarray):

@@ -29,6 +29,11 @@ __all__ = [
     "read_text_file",
     "fmt_bytes",
     "interruptible",
+    "MAX_SPEED",
+    "MIN_SPEED",
+    "MAX_ROAD_HEIGHT",
+    "check_speed",
+    "check_road_height",
 ]
 
 DEFAULT_FRACTION = 0.5
@@ -41,7 +46,51 @@ MIN_DURATION = 1.0e-6
 MAX_VARIANTS = 100_000_000
 """Most variants of one sweep or sample (before the memory estimate)."""
 
+MAX_SPEED = 170.0
+"""Fastest forward speed accepted [m/s]: above the motorcycle land-speed record (605 km/h)."""
+MIN_SPEED = 0.01
+"""Slowest forward speed accepted [m/s]: below it a road's delay and wavelengths are unphysical."""
+MAX_ROAD_HEIGHT = 1.0
+"""Largest height of a road feature (bump, pothole, harmonic road amplitude) accepted [m]."""
+
 _override: float | None = None
+
+
+def check_speed(value: object, label: str = "--speed") -> float:
+    """A forward speed in m/s within the physical range [:data:`MIN_SPEED`, :data:`MAX_SPEED`].
+
+    The one range of every way a speed is given (``ride --speed``, the ``v`` setting of a
+    road manoeuvre, the API).
+
+    Raises
+    ------
+    ParameterError
+        ``"{label} 1e+30 m/s is outside the physical range 0.01 to 170 m/s"``.
+    """
+    if isinstance(value, bool):
+        raise ParameterError(f"{label} {value!r} must be a speed in m/s")
+    try:
+        v = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ParameterError(f"{label} {value!r:.40} must be a speed in m/s") from None
+    if not math.isfinite(v):
+        raise ParameterError(f"{label} {v:g} must be a finite speed in m/s")
+    if not MIN_SPEED <= v <= MAX_SPEED:
+        raise ParameterError(
+            f"{label} {v:g} m/s is outside the physical range {MIN_SPEED:g} to {MAX_SPEED:g} m/s"
+        )
+    return v
+
+
+def check_road_height(value: float, label: str) -> float:
+    """A road feature's height [m] with ``|value| <=`` :data:`MAX_ROAD_HEIGHT`."""
+    v = float(value)
+    if not (math.isfinite(v) and abs(v) <= MAX_ROAD_HEIGHT):
+        raise ParameterError(
+            f"{label} {v:g} m is outside the physical range of a road: |height| <= "
+            f"{MAX_ROAD_HEIGHT:g} m"
+        )
+    return v
 
 
 def _machine_bytes() -> float:

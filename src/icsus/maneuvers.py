@@ -10,7 +10,7 @@ from typing import Any, ClassVar
 import casadi as ca
 import numpy as np
 
-from .errors import ManeuverError
+from .errors import ManeuverError, ParameterError
 
 __all__ = [
     "Maneuver",
@@ -83,6 +83,28 @@ def _finite(name: str, setting: str, value: Any, *, positive: bool = False, nonn
     if nonneg and v < 0:
         raise ManeuverError(f"{name}: setting {setting}={v:g} must not be negative")
     return v
+
+
+def _speed_setting(name: str, value: Any) -> float:
+    """The setting ``v`` [m/s]: finite, in the one physical range of a speed
+    (:func:`icsus.limits.check_speed`)."""
+    from .limits import check_speed
+
+    v = _finite(name, "v", value, positive=True)
+    try:
+        return check_speed(v, f"{name}: setting v =")
+    except ParameterError as exc:
+        raise ManeuverError(str(exc)) from None
+
+
+def _road_height(name: str, setting: str, value: Any) -> float:
+    """A road feature's height [m] in the physical range of :func:`icsus.limits.check_road_height`."""
+    from .limits import check_road_height
+
+    try:
+        return check_road_height(value, f"{name}: setting {setting} =")
+    except ParameterError as exc:
+        raise ManeuverError(str(exc)) from None
 
 
 def _param(params: Mapping[str, float], name: str, who: str) -> float:
@@ -314,8 +336,9 @@ class Bump(Maneuver):
 
     def validate(self) -> None:
         _finite(self.name, "height", self.height)
+        _road_height(self.name, "height", self.height)
         _finite(self.name, "length", self.length, positive=True)
-        _finite(self.name, "v", self.v, positive=True)
+        _speed_setting(self.name, self.v)
         _finite(self.name, "t_on", self.t_on, nonneg=True)
 
     def prepare(self, params: Mapping[str, float], duration: float) -> InputSignals:
@@ -403,7 +426,7 @@ class Road(Maneuver):
             raise ManeuverError(
                 f"{self.name}: setting cls={self.cls!r} is not an ISO 8608 class A-H"
             )
-        _finite(self.name, "v", self.v, positive=True)
+        _speed_setting(self.name, self.v)
         _finite(self.name, "dx", self.dx, positive=True)
         _finite(self.name, "n_min", self.n_min, positive=True)
         _finite(self.name, "n_max", self.n_max, positive=True)
@@ -497,7 +520,7 @@ class Harmonic(Maneuver):
         _finite(self.name, "amplitude", self.amplitude)
         _finite(self.name, "frequency", self.frequency, positive=True)
         if self.v is not None:
-            _finite(self.name, "v", self.v, positive=True)
+            _speed_setting(self.name, self.v)
 
     def prepare(self, params: Mapping[str, float], duration: float) -> InputSignals:
         A, w = float(self.amplitude), 2 * math.pi * float(self.frequency)

@@ -15,7 +15,7 @@ from ._engine import trajectory_function as _trajectory_function
 from .errors import ManeuverError, ParameterError, SimulationError
 from .metrics import METRICS, SIGNALS
 from .model import Model
-from .params import check_values, derived_names, rederive, variants
+from .params import check_sprockets, check_values, derived_names, rederive, variants
 
 __all__ = [
     "DesignVariable",
@@ -300,6 +300,8 @@ def _validated(pb: Problem) -> Problem:
                 f"design variable {d.name!r} is not a parameter of model {pb.model.name!r}"
             )
         check_values(d.name, [d.lo, d.hi], f"design variable {d.name} bounds")
+        for bound in (d.lo, d.hi):  # the sprockets at each bound (the radii: the worst case)
+            check_sprockets({**pb.params, d.name: bound}, f"design variable {d.name} bounds")
         if not d.hi > d.lo:
             raise ParameterError(f"design variable {d.name}: need lo < hi, not {d.lo}:{d.hi}")
         if d.start is not None and not d.lo <= d.start <= d.hi:

@@ -45,6 +45,9 @@ __all__ = [
     "SHAFT_VALUES",
     "drive_of",
     "check_sprockets",
+    "check_drive_use",
+    "check_model_use",
+    "is_shaft_set",
 ]
 
 #: Suffixes of parameter files: TOML, or JSON with the same keys (``"sources"`` an object).
@@ -208,15 +211,86 @@ def check_sprockets(values: Mapping[str, Any], where: str = "") -> None:
         return
     v = {n: np.atleast_1d(np.asarray(values[n], dtype=float)) for n in names}
     dist = np.hypot(v["xs2"] + v["r2"], v["zs2"] + v["h2"] - v["rho2"])
-    gap, dist = np.broadcast_arrays(np.abs(v["rs2"] - v["rs1"]), dist)
-    bad = np.flatnonzero(gap >= dist)
+    # two real sprockets are disjoint circles: rs1 + rs2 below the distance of their centres
+    # (intersecting circles, not only one inside the other, are no drive). The shaft drive's
+    # point sprocket (rs1 = 0) at the pivot is the zero case and passes.
+    reach, dist = np.broadcast_arrays(v["rs1"] + v["rs2"], dist)
+    bad = np.flatnonzero(~(reach < dist))
     if bad.size:
         i = bad[0]
         prefix = f"{where}: " if where else ""
         raise ParameterError(
-            f"{prefix}sprockets rs1, rs2 overlap: |rs2 - rs1| = {gap[i]:g} m is not less than "
+            f"{prefix}sprockets rs1, rs2 overlap: rs1 + rs2 = {reach[i]:g} m is not less than "
             f"the distance {dist[i]:g} m from the axle to the engine sprocket (xs2, zs2)"
         )
+
+
+def is_shaft_set(params: Mapping[str, Any]) -> bool:
+    """True when ``params`` has the shaft drive: its sprocket values are the shaft's zero case
+    (:data:`SHAFT_VALUES`, put there by the set's drive), or a plain mapping without provenance
+    whose engine sprocket is a point at the pivot (:func:`drive_of`)."""
+    sources = getattr(params, "sources", None)
+    if sources is not None and all(n in sources for n in SPROCKET_NAMES):
+        return all(sources[n] == _SHAFT_SOURCE for n in SPROCKET_NAMES)
+    return drive_of(params) == "shaft"
+
+
+def check_drive_use(drive: str, names: Iterable[str], where: str) -> None:
+    """Refuse sprocket geometry given to a shaft-drive set (``--set``, ``--vary``,
+    :meth:`ParameterSet.with_values`, an optimizer's design variable): the shaft drive takes
+    no sprocket, so the value would silently turn the shaft into a chain of a point sprocket.
+
+    Raises
+    ------
+    ParameterError
+        ``"{where} xs2: the shaft drive does not use the sprocket geometry ..."``.
+    """
+    if drive != "shaft":
+        return
+    given = [n for n in names if n in SPROCKET_NAMES]
+    if given:
+        raise ParameterError(
+            f"{where} {', '.join(given)}: the set has a shaft drive, which does not use the "
+            "sprocket geometry xs2, zs2, rs1, rs2 (use a chain set or --drive chain)"
+        )
+
+
+#: Names every model takes in effect: the manoeuvre inputs and the wheelbase L1, L2 (a road
+#: run's rear-wheel delay (L1 + L2)/v, also for the exact models, which have no L1, L2).
+_ALWAYS_USED = ("L1", "L2")
+
+
+def check_model_use(
+    title: str,
+    parameter_names: Iterable[str],
+    params: Mapping[str, Any],
+    names: Iterable[str],
+    where: str,
+    *,
+    inputs: bool = True,
+) -> None:
+    """Refuse a value for a parameter the model does not use (``--set``, ``--carpet``): it
+    would change nothing, and a result that silently ignores an input is wrong by omission.
+
+    A name is used when it is one of ``parameter_names`` (the model's), a manoeuvre input, the
+    wheelbase, or a name a derived model parameter of ``params`` is computed from
+    (:func:`depends_on`: ``alpha1`` of an exact model whose pivots are derived).
+
+    Raises
+    ------
+    ParameterError
+        ``"{where} k1: {title} does not use k1 (it would change nothing)"``.
+    """
+    parameter_names = list(parameter_names)
+    used = set(parameter_names) | set(_ALWAYS_USED)
+    if inputs:  # a manoeuvre's force magnitudes (not for an analysis without one, e.g. ride)
+        used |= {n for n, sp in PARAMETER_SPECS.items() if sp.kind == "input"}
+    for n in parameter_names:
+        used |= depends_on(n, params)
+    for n in names:
+        _spec(n, where)
+        if n not in used:
+            raise ParameterError(f"{where} {n}: {title} does not use {n} (it would change nothing)")
 
 
 def _check_drive(drive: Any, label: str) -> str:
@@ -340,13 +414,14 @@ def check_values(name: str, values: Any, where: str = "") -> None:
     fin = np.isfinite(arr)
     if not fin.all():
         raise ParameterError(f"{prefix}{name} = {arr[~fin][0]} is not a finite number")
-    if spec.check == "positive":  # a subnormal mass or stiffness: its reciprocal overflows
-        tiny = arr[(arr > 0.0) & (arr < sys.float_info.min)]
-        if tiny.size:
-            raise ParameterError(
-                f"{prefix}{name} = {tiny[0]:g} is subnormal (below {sys.float_info.min:.3g}): "
-                "not a usable physical value"
-            )
+    # a subnormal value of any parameter (a mass, a stiffness, a length, an angle): its
+    # reciprocal overflows and products with it lose every digit, so it is no usable value
+    tiny = arr[(arr != 0.0) & (np.abs(arr) < sys.float_info.min)]
+    if tiny.size:
+        raise ParameterError(
+            f"{prefix}{name} = {tiny[0]:g} is subnormal (below {sys.float_info.min:.3g}): "
+            "not a usable physical value"
+        )
     ok, rule = CHECKS[spec.check]
     bad = [v for v in arr.tolist() if not ok(v)]
     if bad:
@@ -523,6 +598,7 @@ def variants(
             f"{where}: values must have shape (n_variants, {len(names)}), not {values.shape}"
         )
     n = values.shape[0]
+    check_drive_use("shaft" if is_shaft_set(base) else "chain", names, where)
     derived = set(derived_names(base))
     cols: dict[str, np.ndarray] = {k: np.full(n, float(v)) for k, v in base.items()}
     for j, name in enumerate(names):
@@ -595,7 +671,9 @@ def parse_document(text: str, label: str, *, json_ok: bool = True) -> dict[str, 
     """
     if json_ok and label.lower().endswith(".json"):
         try:
-            data = json.loads(text, parse_constant=_no_constant)
+            data = json.loads(text, parse_constant=_no_constant, object_pairs_hook=_no_duplicates)
+        except _DuplicateKey as err:
+            raise ParameterError(f"{label}: malformed JSON: {err}") from None
         except json.JSONDecodeError as err:
             raise ParameterError(f"{label}: malformed JSON: {err}") from None
         except RecursionError:
@@ -644,6 +722,21 @@ def _read_toml(text: str, label: str) -> tuple[dict[str, Any], dict[str, str], s
     return values, sources, drive
 
 
+class _DuplicateKey(ValueError):
+    pass
+
+
+def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """A JSON object as a dict, refusing a key given twice (TOML refuses it too: the last
+    value winning silently would change the bike without a word)."""
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise _DuplicateKey(f"duplicate key {key[:60]!r}")
+        out[key] = value
+    return out
+
+
 def _no_constant(name: str) -> float:
     raise json.JSONDecodeError(f"{name} is not a JSON value", name, 0)
 
@@ -662,6 +755,8 @@ def _parse_overrides(overrides: Mapping[str, Any] | Sequence[str]) -> dict[str, 
         key, value = key.strip(), value.strip()
         if not key or not value:
             raise ParameterError(f"--set {item!r}: expected KEY=VALUE with both parts non-empty")
+        if key in out:
+            raise ParameterError(f"--set {key[:60]}: duplicate key (given more than once)")
         out[key] = value
     return out
 
@@ -755,6 +850,13 @@ def load_params(
         sources.update(dict.fromkeys(SHAFT_VALUES, _SHAFT_SOURCE))
     if overrides is not None:
         ovr = _parse_overrides(overrides)
+        if stated == "shaft" and (layers or drive is not None):  # a set that states a shaft
+            moved = [
+                n
+                for n in ovr
+                if n in SPROCKET_NAMES and _convert(n, ovr[n], "--set") != SHAFT_VALUES[n]
+            ]
+            check_drive_use("shaft", moved, "--set")
         _add_layer(values, sources, "--set", ovr, {n: "override" for n in ovr})
     missing = [n for n in SPROCKET_NAMES if n not in values]
     if stated == "chain" and missing:  # only --drive chain gets here: a file is checked whole

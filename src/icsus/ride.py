@@ -17,6 +17,7 @@ from scipy.special import ndtr
 
 from .comfort import weight_signal, weighting_response
 from .errors import IcsusError, ParameterError
+from .limits import check_speed
 from .linear import StateSpace, frf, linearize
 from .maneuvers import maneuver
 from .model import Model
@@ -99,7 +100,7 @@ def _speed(speed: object) -> float:
         raise IcsusError(f"speed {speed!r} must be a finite number in m/s")
     if speed <= 0:
         raise IcsusError(f"speed {speed!r} m/s must be > 0")
-    return float(speed)
+    return check_speed(speed, "speed")  # the one physical range of a speed
 
 
 def _band(band: Sequence[float]) -> tuple[float, float]:

@@ -595,8 +595,10 @@ class Vary:
         return np.linspace(self.lo, self.hi, self.n)
 
 
-def parse_vary(text: str) -> Vary:
+def parse_vary(text: str, option: str = "--vary") -> Vary:
     """Parse ``NAME=LO:HI:N[:lin|log]`` (SI values, or pint unit strings such as ``50 N/mm``).
+
+    ``option`` names the option in the messages (``--vary``, ``ride --carpet``).
 
     Raises
     ------
@@ -606,7 +608,7 @@ def parse_vary(text: str) -> Vary:
     m = _VARY.match(text.strip())
     if not m:
         raise ParameterError(
-            f"bad --vary {text!r}; expected NAME=LO:HI:N[:lin|log], e.g. k=40e3:90e3:11"
+            f"bad {option} {text!r}; expected NAME=LO:HI:N[:lin|log], e.g. k=40e3:90e3:11"
         )
     name, lo, hi, n, spacing = m.groups()
     vals = []
@@ -614,17 +616,17 @@ def parse_vary(text: str) -> Vary:
         try:
             vals.append(float(s))
         except ValueError:
-            from .params import load_params  # noqa: PLC0415 - only for unit strings
+            from .params import ParameterSet  # noqa: PLC0415 - only for unit strings
 
             try:
-                vals.append(float(load_params(overrides=[f"{name}={s}"])[name]))
+                vals.append(float(ParameterSet({name: s})[name]))
             except ParameterError as exc:
-                raise ParameterError(f"bad --vary {text!r}: {exc}") from None
-    check_values(name, vals, f"bad --vary {text[:60]!r}")  # the validation of --set
+                raise ParameterError(f"bad {option} {text!r}: {exc}") from None
+    check_values(name, vals, f"bad {option} {text[:60]!r}")  # the validation of --set
     if len(n) > 9 or int(n) < 1:
-        raise ParameterError(f"bad --vary {text[:60]!r}: N must be between 1 and 999999999")
+        raise ParameterError(f"bad {option} {text[:60]!r}: N must be between 1 and 999999999")
     if spacing == "log" and (vals[0] <= 0 or vals[1] <= 0):
-        raise ParameterError(f"bad --vary {text!r}: log spacing needs positive bounds")
+        raise ParameterError(f"bad {option} {text!r}: log spacing needs positive bounds")
     return Vary(name, vals[0], vals[1], int(n), spacing or "lin")
 
 

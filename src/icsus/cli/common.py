@@ -239,12 +239,18 @@ def resolve(args: argparse.Namespace) -> tuple[Model, Any]:
         raise ParameterError(
             f"--drive chain: {m.name} ({m.kinematics}) keeps the thesis's shaft-drive assumption"
         )
+    overrides = list(getattr(args, "overrides", None) or [])
     ps = load_param_spec(
         getattr(args, "params", DEFAULT_PARAMS),
-        list(getattr(args, "overrides", None) or []),
+        overrides,
         list(m.parameter_names),
         getattr(args, "drive", None),
     )
+    if overrides:  # a --set the model does not use would change nothing: refused
+        from ..params import _parse_overrides, check_model_use
+
+        title = f"model {m.name} ({m.kinematics}, {m.wheels} wheels)"
+        check_model_use(title, m.parameter_names, ps, _parse_overrides(overrides), "--set")
     return m, ps
 
 

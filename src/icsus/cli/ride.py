@@ -106,8 +106,11 @@ def _fmt(v: float) -> str:
 
 def run(args: argparse.Namespace) -> int:
     band = parse_band(args.band)
+    from ..limits import check_speed
+
     if not math.isfinite(args.speed) or args.speed <= 0:
         raise IcsusError(f"--speed {args.speed:g} must be a positive, finite speed in m/s")
+    check_speed(args.speed, "--speed")
     options = {}
     if args.method == "time":
         if not 1 <= args.seeds <= 100:
@@ -168,12 +171,18 @@ def _carpet(args: argparse.Namespace, band: tuple[float, float]) -> int:
         )
     if args.method != "spectral":
         raise IcsusError("--carpet uses the spectral method; drop --method time")
-    varies = [parse_vary(text) for text in args.carpet]
+    varies = [parse_vary(text, "--carpet") for text in args.carpet]
     for vy in varies:
         if vy.n > 50:
             raise IcsusError(f"--carpet {vy.name}: N = {vy.n} exceeds 50 points per parameter")
     out = plan_out(args, "carpet.nc", "carpet.png")
     m, ps = resolve(args)
+    from ..params import check_drive_use, check_model_use, is_shaft_set
+
+    names = [v.name for v in varies]
+    title = f"model {m.name} ({m.kinematics}, {m.wheels} wheels)"
+    check_model_use(title, m.parameter_names, ps, names, "--carpet", inputs=False)
+    check_drive_use("shaft" if is_shaft_set(ps) else "chain", names, "--carpet")
     ds = _ride.ride_carpet([m], ps, varies, args.road_class, args.speed, band=band)
     if out is not None:
         with out.staging() as folder:
