@@ -266,7 +266,7 @@ _TOL = 1e-7  # CVODES tolerance of the responses (figures and their peaks; the s
 
 
 def _grid_maneuver(name: str):
-    from ._engine import maneuver as on_grid
+    from .maneuvers import maneuver as on_grid
 
     settings, duration = RESPONSES[name]
     return on_grid(
@@ -278,12 +278,12 @@ def response(
     model: Model, params: ParameterSet, name: str, start: tuple | None = None
 ) -> dict[str, np.ndarray]:
     """One response of :data:`RESPONSES`: the signals of the sweep and sensitivity engine
-    (:func:`icsus._engine.trajectory_function`: CVODES from the static equilibrium, split at the
+    (:func:`icsus.trajectory.trajectory_function`: CVODES from the static equilibrium, split at the
     inputs' kinks) on a 5 ms grid, with the metrics of :data:`icsus.metrics.METRICS` on them.
 
     The CasADi function is built once per model and manoeuvre (and wheelbase, which sets a road
     manoeuvre's rear delay), so a slider update only integrates. ``start``: the ``(x0, J+)`` of
-    :func:`icsus._engine.run_start` when the caller has it (the same static equilibrium for
+    :func:`icsus.trajectory.run_start` when the caller has it (the same static equilibrium for
     every manoeuvre that starts on a level road).
 
     Returns
@@ -292,7 +292,7 @@ def response(
         ``t`` [s] and every signal of :data:`icsus.metrics.SIGNALS` (SI), then the metrics
         (``peak_abs_theta``, ``min_R1``, ...).
     """
-    from ._engine import run_start, split_values, trajectory_function
+    from .trajectory import run_start, split_values, trajectory_function
     from .metrics import METRICS, SIGNALS, metric_values
 
     man = _grid_maneuver(name)
@@ -319,7 +319,7 @@ def response(
 
 
 def _road_start(model: Model, man, params) -> dict[str, float]:
-    from ._engine import road_signals, road_start
+    from .trajectory import road_signals, road_start
 
     return road_start(model, road_signals(model, man, params))
 
@@ -335,7 +335,7 @@ def _modal_sensitivity(sens, metric: str, names: Sequence[str]):
 
 
 def _response_sensitivity(model: Model, ps: ParameterSet, metric: str, names: Sequence[str]):
-    from ._engine import default_names
+    from .trajectory import default_names
     from .sensitivity import sensitivity
 
     man_name, m = metric.split()
@@ -376,7 +376,7 @@ def analyse(
     SimulationError
         A response could not be integrated.
     """
-    from ._engine import start_inputs
+    from .trajectory import start_inputs
     from .linear import frf, linearize
     from .modes import mode_sensitivities, modes
     from .numeric import parameter_vector as model_vector
