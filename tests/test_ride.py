@@ -288,7 +288,11 @@ def test_time_method_agrees_with_spectral_within_statistical_error(wheels):
     m = icsus.model("hybrid", wheels=wheels)
     spec = ride_spectral(m, ps, "C", 20.0)
     tim = ride_time(m, ps, "C", 20.0, seeds=(0, 1, 2, 3), duration=16.0)
+    assert tim.refused == spec.refused  # one convergence test decides for both methods
     for k in RIDE_QUANTITIES:
+        if k in spec.refused:
+            assert math.isnan(tim.rms[k]) and k not in tim.stderr, k
+            continue
         tol = 3 * tim.stderr[k] + 0.01 * spec.rms[k]
         assert abs(tim.rms[k] - spec.rms[k]) <= tol, (k, tim.rms[k], spec.rms[k], tim.stderr[k])
     assert tim.vdv_seat > 0

@@ -21,6 +21,7 @@ __all__ = [
     "RoadInput",
     "road_psd",
     "iso8608_profile",
+    "iso8608_harmonics",
     "half_sine_bump",
     "bump_input",
     "envelope_gain",
@@ -42,6 +43,37 @@ ISO8608_CLASSES: dict[str, float] = {
 }
 ISO8608_N0 = 0.1  # cycles/m
 ISO8608_WAVINESS = 2.0
+
+
+def _harmonics(
+    g0: float, m: int, dx: float, seed: int, lo: float, hi: float
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    dn = 1.0 / (m * dx)
+    count = max(1, round((hi - lo) / dn))
+    n = lo + (np.arange(count) + 0.5) * dn
+    amplitude = np.sqrt(2.0 * g0 * (n / ISO8608_N0) ** (-ISO8608_WAVINESS) * dn)
+    phase = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, size=count)
+    return n, amplitude, phase
+
+
+def iso8608_harmonics(
+    road_class: str,
+    length_m: float,
+    dx_m: float,
+    *,
+    seed: int,
+    n_min: float = 0.011,
+    n_max: float = 2.83,
+) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """The harmonics :func:`iso8608_profile` sums for these arguments: z(x) = sum a cos(2 pi n x + phi).
+
+    Returns
+    -------
+    n, amplitude, phase : numpy.ndarray
+        Spatial frequencies [cycles/m], amplitudes sqrt(2 Gd(n) dn) [m] and phases [rad].
+    """
+    x, _ = iso8608_profile(road_class, length_m, dx_m, seed=seed, n_min=n_min, n_max=n_max)
+    return _harmonics(_class_psd(road_class), x.size, float(dx_m), int(seed), n_min, n_max)
 
 
 class RoadSignals(NamedTuple):
@@ -164,11 +196,8 @@ def iso8608_profile(
         raise ManeuverError(f"seed must be an integer >= 0, got {seed!r}")
 
     m = int(math.floor(length / dx + 1e-9)) + 1
+    n, amplitude, phase = _harmonics(g0, m, dx, int(seed), lo, hi)
     dn = 1.0 / (m * dx)
-    count = max(1, round((hi - lo) / dn))
-    n = lo + (np.arange(count) + 0.5) * dn
-    amplitude = np.sqrt(2.0 * g0 * (n / ISO8608_N0) ** (-ISO8608_WAVINESS) * dn)
-    phase = np.random.default_rng(int(seed)).uniform(0.0, 2.0 * np.pi, size=count)
 
     # sum_i c_i exp(2 pi j n_i x_k) with n_i = n_s + i dn and x_k = k dx, dn dx = 1/m:
     # = exp(2 pi j n_s x_k) * m * ifft(c)[k]   (count < m/2 because dx < 1/(2 n_max)).

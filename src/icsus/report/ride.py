@@ -34,7 +34,10 @@ class RideNumbers:
     layouts : dict
         Layout -> RMS ``cg_accel``, ``seat_accel``, ``seat_wk_accel``, ``seat_wd_accel_x``
         [m/s^2], ``R1_dlc``, ``R2_dlc`` [-], ``lift1``, ``lift2`` (Gaussian probabilities),
-        ``comfort`` (ISO 2631-1 Annex C label of the seat Wk RMS), ``infinite`` (names).
+        ``comfort`` (ISO 2631-1 Annex C label of a_v), ``a_v`` (the vibration total value),
+        ``infinite`` and ``refused`` (names), ``notes``; and the same machine on point contacts
+        (``patch1 = patch2 = 0``), shown once beside: ``point_seat_wk_accel``,
+        ``point_R2_dlc`` (NaN where the point contact's figure is refused).
     carpets : dict
         Layout -> ``axes`` (the two parameters), ``best_comfort`` and ``best_holding`` (grid
         points: parameter values, ``seat_wk_accel``, ``dlc_max``).
@@ -70,17 +73,25 @@ def compute(ps: Any) -> RideNumbers:
     for name in DESIGNS:
         m = model(name, wheels=WHEELS)
         res = ride.ride_spectral(m, ps, ROAD_CLASS, SPEED)
+        point = ride.ride_spectral(m, ps.with_values(patch1=0.0, patch2=0.0), ROAD_CLASS, SPEED)
         results[name] = res
         r = res.rms
-        wk = r["seat_wk_accel"]
+        a_v = r["a_v"]
         layouts[name] = {
             **{k: r[k] for k in ("cg_accel", "seat_accel", "seat_wk_accel", "seat_wd_accel_x")},
             "R1_dlc": r["R1_dlc"],
             "R2_dlc": r["R2_dlc"],
+            "a_v": a_v,
             "lift1": res.lift_probability["1"],
             "lift2": res.lift_probability["2"],
-            "comfort": comfort.comfort_label(wk) if np.isfinite(wk) else "unbounded",
+            "comfort": comfort.comfort_label(a_v) if np.isfinite(a_v) else "unbounded",
             "infinite": sorted(res.infinite),
+            "refused": sorted(res.refused),
+            "notes": list(res.notes),
+            "warnings": [w.kind for w in res.warnings],
+            "patch_m": list(res.patch),
+            "point_seat_wk_accel": point.rms["seat_wk_accel"],
+            "point_R2_dlc": point.rms["R2_dlc"],
         }
         a, b = CARPET_AXES[name]
         varies = [Vary(p, 0.5 * ps[p], 1.5 * ps[p], CARPET_N, "lin") for p in (a, b)]
@@ -107,6 +118,18 @@ def compute(ps: Any) -> RideNumbers:
         carpets=carpets,
         figure_data={"results": results, "carpets": datasets},
     )
+
+
+def _patches(nums: RideNumbers) -> str:
+    p = next((d.get("patch_m") for d in nums.layouts.values() if d.get("patch_m")), None)
+    return "point contact" if not p else f"patch1 = {p[0]:g} m, patch2 = {p[1]:g} m"
+
+
+def _shown(v: Any) -> Any:
+    """A figure for the table: 'refused' where it is NaN (not converged with the band)."""
+    if v is None:
+        return "-"
+    return "refused" if v != v else v
 
 
 def conclusion_seat(nums: RideNumbers) -> str:
@@ -184,7 +207,12 @@ def render(rep: Report, nums: RideNumbers) -> None:
         f"sees the front's road a wheelbase later), integrated over {r['band_hz'][0]:g}-"
         f"{r['band_hz'][1]:g} Hz. Comfort is read at the seat, {r['x_seat_m']:+.3f} m ahead of and "
         f"{r['z_seat_m']:+.3f} m above the sprung centre of mass (ISO 2631-1 Wk vertical, Wd "
-        "fore-aft); road holding by the dynamic load coefficient σ(ΔR)/R_static per wheel."
+        "fore-aft, and their vector sum a_v with the comfort factors kx = ky = kz = 1, read on "
+        "Annex C); road holding by the dynamic load coefficient σ(ΔR)/R_static per wheel. Each "
+        "tyre feels the road averaged over its contact patch (the enveloping filter, "
+        f"{_patches(nums)}); the columns marked 'point' give the same machine on point contacts "
+        "once, to show what the filter changes (a point-contact DLC that does not converge with "
+        "the band is marked 'refused')."
     )
     rep.table(
         (
@@ -193,10 +221,13 @@ def render(rep: Report, nums: RideNumbers) -> None:
             "seat a [m/s²]",
             "seat a_w,Wk [m/s²]",
             "seat a_w,Wd x [m/s²]",
+            "a_v [m/s²]",
             "DLC front",
             "DLC rear",
             "P(lift) rear",
-            "ISO 2631-1 Annex C",
+            "ISO 2631-1 Annex C (a_v)",
+            "point: seat a_w,Wk",
+            "point: DLC rear",
         ),
         [
             (
@@ -205,14 +236,28 @@ def render(rep: Report, nums: RideNumbers) -> None:
                 d["seat_accel"],
                 d["seat_wk_accel"],
                 d["seat_wd_accel_x"],
+                d.get("a_v", float("nan")),
                 d["R1_dlc"],
                 d["R2_dlc"],
                 d["lift2"],
                 d["comfort"],
+                _shown(d.get("point_seat_wk_accel")),
+                _shown(d.get("point_R2_dlc")),
             )
             for n, d in nums.layouts.items()
         ],
     )
+    caveats = sorted({note for d in nums.layouts.values() for note in d.get("notes", [])})
+    for name, d in nums.layouts.items():
+        for note in d.get("notes", []):
+            if note in caveats:
+                rep.para(f"Caveat ({name}): {note}.")
+                caveats.remove(note)
+        if "dlc_above_third" in d.get("warnings", []):
+            rep.para(
+                f"Caveat ({name}): a DLC above 1/3; the wheel load reaches zero within three "
+                "standard deviations, so the Gaussian lift probability is indicative only."
+            )
     fd = nums.figure_data
     if fd:
         path = ride.psd_compare_plot(
