@@ -123,3 +123,22 @@ def test_operating_point_check_catches_a_planted_negative_static_load():
     planted = dataclasses.replace(ss, y0=y0)
     ws = validity.check_operating_point(m, ps, planted)
     assert _kinds(ws) == ["negative_wheel_load"] and "R1 down to -10 N" in ws[0].message
+
+
+def test_stroke_keys_reach_the_ride_check_and_are_validated(capsys):
+    from icsus.cli import main
+
+    # class E at 20 m/s: 3 sigma of the front travel is about 50 mm; a 30 mm bump stroke is short
+    argv = ["ride", "--model", "hybrid", "--road-class", "E", "--set", "bump1=0.03", "--json"]
+    assert main(argv) == 0
+    cap = capsys.readouterr()
+    kinds = [w["kind"] for w in json.loads(cap.out)["warnings"]]
+    assert "travel_beyond_stroke" in kinds and "bump1" in cap.err
+    assert (
+        sum(line.startswith("warning: travel_beyond_stroke") for line in cap.err.splitlines()) == 1
+    )
+    assert main([*argv[:-3], "--set", "bump1=0.3", "--json"]) == 0
+    assert "travel_beyond_stroke" not in capsys.readouterr().err
+    assert main(["ride", "--model", "hybrid", "--set", "droop2=-0.01"]) == 2
+    err = capsys.readouterr().err
+    assert "droop2" in err and err.count("\n") == 1

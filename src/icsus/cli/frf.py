@@ -158,9 +158,9 @@ def run(args: argparse.Namespace) -> int:
                 folder / "bode.png",
                 title=f"{m.name}: frequency response (parameters {args.params})",
             )
-    validity.emit(warnings)
     if args.quiet:
         return 0
+    validity.emit(warnings)
     if args.json:
         emit_json(
             {

@@ -144,9 +144,9 @@ def run(args: argparse.Namespace) -> int:
         with out.staging() as folder:
             save_dataset(res.to_xarray(), folder / "ride.nc")
             res.plot(folder / "ride_psd.png")
-    validity.emit(res.warnings)
     if args.quiet:
         return 0
+    validity.emit(res.warnings)
     summary = res.to_dict()
     summary["params"] = args.params
     if args.json:
