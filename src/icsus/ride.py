@@ -40,6 +40,7 @@ __all__ = [
     "DEFAULT_WHEELS",
     "CONVERGENCE_RTOL",
     "road_response",
+    "enveloped_road",
     "FS_HZ",
     "RideResult",
     "seat_accelerations",
@@ -738,6 +739,16 @@ class _PatchRoad(Road):
         )
 
 
+def enveloped_road(params: Mapping[str, float], **settings: Any) -> Road:
+    """The ``road`` manoeuvre (:class:`icsus.maneuvers.Road` settings) with each tyre riding its
+    contact-patch average of the profile, the lengths ``patch1``, ``patch2`` of ``params``.
+
+    The time-domain side of the enveloping filter; :func:`road_response` is its spectral side.
+    """
+    p1, p2 = patch_lengths(params)
+    return _PatchRoad(**settings, patch1=p1, patch2=p2)
+
+
 def ride_time(
     model: Model | str,
     params: Mapping[str, float],
@@ -798,16 +809,13 @@ def ride_time(
     runs: list[dict[str, float]] = []
     vdvs, psds, crests, mtvvs, warnings = [], [], [], [], []
     lifts: dict[str, list[float]] = {"1": [], "2": []}
-    p1, p2 = case.patch
     if duration - discard < MTVV_TAU_S:
         raise IcsusError(
             f"the kept record of {duration - discard:g} s is shorter than the MTVV's "
             f"{MTVV_TAU_S:g} s window; lengthen duration or shorten discard"
         )
     for seed in seeds:
-        man = _PatchRoad(
-            cls=cls, v=v, seed=seed, dx=dx, n_min=lo / v, n_max=hi / v, patch1=p1, patch2=p2
-        )
+        man = enveloped_road(params, cls=cls, v=v, seed=seed, dx=dx, n_min=lo / v, n_max=hi / v)
         res = simulate(m, params, man, duration=duration, dt=1.0 / FS_HZ)
         keep = res.t >= discard - 1e-9
         warnings += validity.check_time_history(

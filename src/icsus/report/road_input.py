@@ -60,11 +60,11 @@ def compute(ps: Any) -> RoadNumbers:
     from .. import comfort
     from ..maneuvers import maneuver
     from ..metrics import default_discard
-    from ..ride import seat_accelerations
+    from ..ride import enveloped_road, seat_accelerations
 
     bump = maneuver("bump")
     road_settings = {"cls": "C", "v": 20.0, "seed": 1}
-    road = maneuver("road", **road_settings)
+    road = enveloped_road(ps, **road_settings)  # each tyre on its contact patch
     runs = [simulate_design(n, ps, bump, BUMP_S, dt=1e-3) for n in DESIGNS]
     roads = [simulate_design(n, ps, road, ROAD_S, dt=ROAD_DT) for n in DESIGNS]
     discard = default_discard("road", ROAD_S)
@@ -152,7 +152,8 @@ def render(rep: Report, nums: RoadNumbers) -> None:
     rep.para(
         f"A half-sine bump {b['height_m'] * 1e3:g} mm high and {b['length_m']:g} m long crossed at "
         f"{b['v_m_s']:g} m/s (the rear wheel meets it a wheelbase later), {BUMP_S:g} s; then "
-        f"{ROAD_S:g} s of an ISO 8608 class {r['cls']} road at {r['v_m_s']:g} m/s with the "
+        f"{ROAD_S:g} s of an ISO 8608 class {r['cls']} road at {r['v_m_s']:g} m/s (each tyre "
+        "riding the road averaged over its contact patch, patch1 and patch2) with the "
         "ISO 2631-1 Wk-weighted RMS of the vertical acceleration at the rider's seat, "
         "ÿ − x_seat·θ̈ (first second discarded); the same at the centre of mass for comparison."
     )
