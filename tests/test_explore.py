@@ -35,6 +35,7 @@ def test_builds_without_a_display_with_grouped_bounded_sliders(hybrid_tyred):
     ps = builtin("sport")
     # every parameter of the model the set gives, but g and the derived defaults
     derived = {n for n, s in ps.sources.items() if s.startswith("default:")}
+    derived |= set(ps.formulas)  # values the set writes as formulas ([derived]) follow their inputs
     want = {n for n in m.parameter_names if n in ps and n != "g" and n not in derived}
     want -= {"xs2", "zs2", "rs1", "rs2"}  # sport is a shaft drive: no sprocket sliders
     assert set(ex.sliders) == want
