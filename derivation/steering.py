@@ -867,11 +867,19 @@ def verification_section() -> list[str]:
         )
         + ". So the two rows of a pair add up to a vector along the a1",
         "column alone, and the four rows span at most three directions: the rank is at most 3 of",
-        "4, the first-order freedom is the steer, and the travel a1 is locked unless both first",
-        "rods' travel entries vanish (the handlebar-relay entry vanishes when that rod's line",
-        "passes through the swingarm pivot axis in side view):",
+        "4, the first-order freedom is the steer, and the travel a1 is locked unless the first",
+        "rods' travel entries all vanish:",
         "",
-        *(f"- {nm}: `d F / d a1 = {sp.sstr(t)}`" for nm, t in zip(names, travel, strict=True)),
+        *(
+            f"- {nm}: `d F / d a1 = {sp.sstr(t)}`"
+            + (
+                " (identically zero: both its ends ride on the swingarm)"
+                if t == 0
+                else " (zero only when the rod's line passes through the swingarm pivot axis in"
+                " side view)"
+            )
+            for nm, t in zip(names, travel, strict=True)
+        ),
         "",
         "Away from static the symmetry is gone and the rank is 4 of 4: with rigid rods the",
         "thesis's linkage is a structure, and with the loop closed on the first rods the mirrored",

@@ -737,3 +737,30 @@ def test_cli_optimize_json_describes_the_optimum_with_its_active_bounds(capsys):
         rec["bump_steer_peak_deg_per_10mm"], rel=1e-12
     )
     json.dumps(rec, allow_nan=False)
+
+
+@pytest.mark.parametrize("layout", st.LAYOUTS)
+def test_kutzbach_gruebler_count_equals_coordinates_minus_rods(layout):
+    """Two independent counts: bodies and joints (Kutzbach), and the joint coordinates minus
+    the rigid rods of the derivation; both in the generated module."""
+    from derivation import steering as ds
+
+    g = ds.geometry(ds.LAYOUTS[layout])
+    assert ds.gruebler(ds.LAYOUTS[layout]) == len(g.u) + len(g.q) - len(g.every_rod)
+    mod = importlib.import_module(f"icsus_generated.steering__{layout.replace('-', '_')}")
+    assert mod.GRUEBLER == ds.gruebler(ds.LAYOUTS[layout])
+    # a planted error: a slider end counted as a plain ball takes the slider pair's freedom away
+    if layout == "slider-pair":
+        bodies, joints, idle = ds.bodies_and_joints(ds.LAYOUTS[layout])
+        plain = sum(6 - (3 if j.freedoms == 4 else j.freedoms) for j in joints)
+        assert 6 * (len(bodies) - 1) - plain - idle == 0
+
+
+def test_verification_states_the_four_rod_over_constraint():
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "generated" / "VERIFICATION.md").read_text()
+    section = text.split("## §6's steering (Fig 5.3)", 1)[1].split("\n## ", 1)[0]
+    assert "| `four-rod` | 4 | 4 | 0 | 0 |" in section and "**holds**" in section
+    for lay in st.LAYOUTS:
+        assert f"| `{lay}` |" in section

@@ -6,7 +6,7 @@ import math
 import os
 import tomllib
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import resources
 from typing import Any
 
@@ -327,7 +327,6 @@ class SteeringResult:
     gruebler: int
     mobility_static: int
     geometry: SteeringGeometry | None = None
-    locking: list[dict] = field(default_factory=list)  # kept for old records: always empty
 
     # ---- what a designer reads off the grids
 
@@ -998,9 +997,8 @@ def optimize_bump_steer(
         raise ParameterError(
             f"--optimize: layout {geom.layout} locks (mobility {start.mobility}, Kutzbach-Gruebler "
             f"{start.gruebler}: rod {lu.get('rod')!r} would have to change length by up to "
-            f"{abs(lu.get('rod_length_mismatch_m', 0.0)) * 1e3:.1f} mm); no placement of its points "
-            "restores the mobility of mirrored rods: optimize a mobile layout (relay-rod, "
-            "slider-pair, parallelogram)"
+            f"{abs(lu.get('rod_length_mismatch_m', 0.0)) * 1e3:.1f} mm); the optimum must steer and "
+            "ride: optimize a mobile layout (relay-rod, slider-pair, parallelogram)"
         )
     c0 = start.range_over_travel("caster")
     if lk.mod.CARRIER == "arm" and c0 > caster_bound:
