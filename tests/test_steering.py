@@ -585,6 +585,8 @@ def test_optimizer_refuses_what_no_placement_of_points_can_give():
         st.optimize_bump_steer(st.load_geometry("sport", layout="four-rod"))
     with pytest.raises(ParameterError, match="caster follows the arm"):
         st.optimize_bump_steer(st.load_geometry("sport", layout="relay-rod"))
+    with pytest.raises(ParameterError, match="trail changes by 88 mm"):
+        st.optimize_bump_steer(st.load_geometry("sport", layout="relay-rod"), caster_bound=0.5)
 
 
 def _planted(mob=0, mism=41.7, peak_opt=0.3, on_box=True, c_range=(23.8, 23.8), arm=(18.6, 34.0)):

@@ -1007,6 +1007,13 @@ def optimize_bump_steer(
             f"rides on the swingarm, so caster follows the arm by {math.degrees(c0):.1f} deg over "
             "the travel whatever the linkage points; use the parallelogram layout or a larger bound"
         )
+    t0 = start.range_over_travel("trail")
+    if lk.mod.CARRIER == "arm" and t0 > trail_bound:
+        raise ParameterError(
+            f"trail bound {trail_bound * 1e3:g} mm: on layout {geom.layout} the kingpin rides on "
+            f"the swingarm, so trail changes by {t0 * 1e3:.0f} mm over the travel with the arm's "
+            "caster, which no linkage point changes; use the parallelogram layout or a larger bound"
+        )
     target = float(start.static["steering_ratio"] if ratio_target is None else ratio_target)
     if not (math.isfinite(target) and target > 0):
         raise ParameterError(f"--ratio {target!r}: must be a positive number")
@@ -1225,7 +1232,10 @@ def _solve_bump_steer(
     st = solver.stats()
     status = st.get("return_status", "?")
     if status in ("Infeasible_Problem_Detected", "Restoration_Failed", "Invalid_Number_Detected"):
-        raise SimulationError(f"IPOPT failed on the bump-steer problem: {status}")
+        raise SimulationError(
+            f"IPOPT failed on the bump-steer problem: {status} (the bounds on ratio, caster, "
+            "trail, transmission and box admit no closed linkage; widen one)"
+        )
     wopt = np.array(sol["x"]).ravel()
     lam_g = np.array(sol["lam_g"]).ravel()
     lam_x = np.array(sol["lam_x"]).ravel()
