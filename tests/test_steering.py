@@ -585,6 +585,8 @@ def test_optimizer_refuses_what_no_placement_of_points_can_give():
         st.optimize_bump_steer(st.load_geometry("sport", layout="four-rod"))
     with pytest.raises(ParameterError, match="caster follows the arm"):
         st.optimize_bump_steer(st.load_geometry("sport", layout="relay-rod"))
+    with pytest.raises(ParameterError, match="trail changes by 88 mm"):
+        st.optimize_bump_steer(st.load_geometry("sport", layout="relay-rod"), caster_bound=0.5)
 
 
 def _planted(mob=0, mism=41.7, peak_opt=0.3, on_box=True, c_range=(23.8, 23.8), arm=(18.6, 34.0)):
@@ -737,3 +739,30 @@ def test_cli_optimize_json_describes_the_optimum_with_its_active_bounds(capsys):
         rec["bump_steer_peak_deg_per_10mm"], rel=1e-12
     )
     json.dumps(rec, allow_nan=False)
+
+
+@pytest.mark.parametrize("layout", st.LAYOUTS)
+def test_kutzbach_gruebler_count_equals_coordinates_minus_rods(layout):
+    """Two independent counts: bodies and joints (Kutzbach), and the joint coordinates minus
+    the rigid rods of the derivation; both in the generated module."""
+    from derivation import steering as ds
+
+    g = ds.geometry(ds.LAYOUTS[layout])
+    assert ds.gruebler(ds.LAYOUTS[layout]) == len(g.u) + len(g.q) - len(g.every_rod)
+    mod = importlib.import_module(f"icsus_generated.steering__{layout.replace('-', '_')}")
+    assert mod.GRUEBLER == ds.gruebler(ds.LAYOUTS[layout])
+    # a planted error: a slider end counted as a plain ball takes the slider pair's freedom away
+    if layout == "slider-pair":
+        bodies, joints, idle = ds.bodies_and_joints(ds.LAYOUTS[layout])
+        plain = sum(6 - (3 if j.freedoms == 4 else j.freedoms) for j in joints)
+        assert 6 * (len(bodies) - 1) - plain - idle == 0
+
+
+def test_verification_states_the_four_rod_over_constraint():
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "generated" / "VERIFICATION.md").read_text()
+    section = text.split("## §6's steering (Fig 5.3)", 1)[1].split("\n## ", 1)[0]
+    assert "| `four-rod` | 4 | 4 | 0 | 0 |" in section and "**holds**" in section
+    for lay in st.LAYOUTS:
+        assert f"| `{lay}` |" in section

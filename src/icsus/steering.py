@@ -6,7 +6,7 @@ import math
 import os
 import tomllib
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from importlib import resources
 from typing import Any
 
@@ -327,7 +327,6 @@ class SteeringResult:
     gruebler: int
     mobility_static: int
     geometry: SteeringGeometry | None = None
-    locking: list[dict] = field(default_factory=list)  # kept for old records: always empty
 
     # ---- what a designer reads off the grids
 
@@ -998,9 +997,8 @@ def optimize_bump_steer(
         raise ParameterError(
             f"--optimize: layout {geom.layout} locks (mobility {start.mobility}, Kutzbach-Gruebler "
             f"{start.gruebler}: rod {lu.get('rod')!r} would have to change length by up to "
-            f"{abs(lu.get('rod_length_mismatch_m', 0.0)) * 1e3:.1f} mm); no placement of its points "
-            "restores the mobility of mirrored rods: optimize a mobile layout (relay-rod, "
-            "slider-pair, parallelogram)"
+            f"{abs(lu.get('rod_length_mismatch_m', 0.0)) * 1e3:.1f} mm); the optimum must steer and "
+            "ride: optimize a mobile layout (relay-rod, slider-pair, parallelogram)"
         )
     c0 = start.range_over_travel("caster")
     if lk.mod.CARRIER == "arm" and c0 > caster_bound:
@@ -1008,6 +1006,13 @@ def optimize_bump_steer(
             f"caster bound {math.degrees(caster_bound):g} deg: on layout {geom.layout} the kingpin "
             f"rides on the swingarm, so caster follows the arm by {math.degrees(c0):.1f} deg over "
             "the travel whatever the linkage points; use the parallelogram layout or a larger bound"
+        )
+    t0 = start.range_over_travel("trail")
+    if lk.mod.CARRIER == "arm" and t0 > trail_bound:
+        raise ParameterError(
+            f"trail bound {trail_bound * 1e3:g} mm: on layout {geom.layout} the kingpin rides on "
+            f"the swingarm, so trail changes by {t0 * 1e3:.0f} mm over the travel with the arm's "
+            "caster, which no linkage point changes; use the parallelogram layout or a larger bound"
         )
     target = float(start.static["steering_ratio"] if ratio_target is None else ratio_target)
     if not (math.isfinite(target) and target > 0):
@@ -1227,7 +1232,10 @@ def _solve_bump_steer(
     st = solver.stats()
     status = st.get("return_status", "?")
     if status in ("Infeasible_Problem_Detected", "Restoration_Failed", "Invalid_Number_Detected"):
-        raise SimulationError(f"IPOPT failed on the bump-steer problem: {status}")
+        raise SimulationError(
+            f"IPOPT failed on the bump-steer problem: {status} (the bounds on ratio, caster, "
+            "trail, transmission and box admit no closed linkage; widen one)"
+        )
     wopt = np.array(sol["x"]).ravel()
     lam_g = np.array(sol["lam_g"]).ravel()
     lam_x = np.array(sol["lam_x"]).ravel()
