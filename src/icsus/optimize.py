@@ -214,34 +214,8 @@ def load_problem(path: str | os.PathLike[str]) -> Problem:
         ps = load_params(
             os.path.join(os.path.dirname(label), src), overrides=overrides, drive=drive
         )
-    mans = []
-    grid_keys = ("duration", "n_samples", "ramp_s")
-    for t in data.get("maneuver", []):
-        # the time grid, then the manoeuvre's settings (those of --setting): one vocabulary
-        settings = {k: v for k, v in t.items() if k != "name" and k not in grid_keys}
-        try:
-            mans.append(
-                maneuver(
-                    t.get("name", "?"),
-                    **{k: t[k] for k in grid_keys if k in t},
-                    settings=settings,
-                )
-            )
-        except ManeuverError as exc:
-            raise ManeuverError(f"{label}: [[maneuver]] {exc}") from None
-    if not mans:
-        raise ParameterError(f"{label}: give at least one [[maneuver]]")
-    design = []
-    for t in data.get("design", []):
-        extra = sorted(set(t) - {"name", "lo", "hi", "start"})
-        if extra or "name" not in t:
-            raise ParameterError(
-                f"{label}: each [[design]] needs name, lo, hi (and optional start)"
-            )
-        n = t["name"]
-        lo, hi = _float(t.get("lo"), f"{n}.lo"), _float(t.get("hi"), f"{n}.hi")
-        start = _float(t["start"], f"{n}.start") if "start" in t else None
-        design.append(DesignVariable(n, lo, hi, start))
+    mans = _problem_maneuvers(data, label)
+    design = _problem_design(data, label)
     c = data.get("constraints", {})
     extra = sorted(set(c) - {"heave_band_hz", "min_wheel_load", "travel_limit"})
     if extra:
@@ -266,6 +240,44 @@ def load_problem(path: str | os.PathLike[str]) -> Problem:
             name=data.get("name", os.path.basename(label)),
         )
     )
+
+
+def _problem_maneuvers(data: dict, label: str) -> list[Maneuver]:
+    """The ``[[maneuver]]`` tables of a problem file: the time grid, then the manoeuvre's
+    settings (those of ``--setting``): one vocabulary."""
+    mans = []
+    grid_keys = ("duration", "n_samples", "ramp_s")
+    for t in data.get("maneuver", []):
+        settings = {k: v for k, v in t.items() if k != "name" and k not in grid_keys}
+        try:
+            mans.append(
+                maneuver(
+                    t.get("name", "?"),
+                    **{k: t[k] for k in grid_keys if k in t},
+                    settings=settings,
+                )
+            )
+        except ManeuverError as exc:
+            raise ManeuverError(f"{label}: [[maneuver]] {exc}") from None
+    if not mans:
+        raise ParameterError(f"{label}: give at least one [[maneuver]]")
+    return mans
+
+
+def _problem_design(data: dict, label: str) -> list[DesignVariable]:
+    """The ``[[design]]`` tables of a problem file."""
+    design = []
+    for t in data.get("design", []):
+        extra = sorted(set(t) - {"name", "lo", "hi", "start"})
+        if extra or "name" not in t:
+            raise ParameterError(
+                f"{label}: each [[design]] needs name, lo, hi (and optional start)"
+            )
+        n = t["name"]
+        lo, hi = _float(t.get("lo"), f"{n}.lo"), _float(t.get("hi"), f"{n}.hi")
+        start = _float(t["start"], f"{n}.start") if "start" in t else None
+        design.append(DesignVariable(n, lo, hi, start))
+    return design
 
 
 # key of a problem file -> (type, type of the list items or None)

@@ -9,7 +9,10 @@ ramp, the edges of a bump) the run is split: one integrator per segment between 
 each handing its final state to the next, and inside a segment the signal is evaluated with time
 clamped a hair (1e-12 of the segment) inside it, so a step never falls inside an integration
 step and the integrator never sees the other side of a jump. Output times are passed as the
-integrator's ``grid`` (CasADi >= 3.6).
+integrator's ``grid`` (CasADi >= 3.6). The inputs, the right-hand side (with the Wk weighting
+filter on road runs) and the segments are those of :class:`icsus.trajectory.Trajectory`, the
+one trajectory builder of every route; this module integrates it chunk by chunk and watches for
+divergence.
 
 Reproducing the thesis's Figs 4.2-4.5 (heave and pitch over 10 s and 20 s under a constant
 traction force switched on at t = 0)::

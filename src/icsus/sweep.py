@@ -1,4 +1,26 @@
-"""Parameter sweeps evaluated in batch: exact discretization for linear models, mapped CVODES otherwise."""
+"""Parameter sweeps evaluated in batch: exact discretization for linear models, mapped CVODES otherwise.
+
+Routes
+------
+``discrete``: exact zero-order/first-order-hold discretization ``Phi = expm(A dt)`` of the
+affine model, stepped for all variants at once with numpy (exact for the step inputs and, when
+the ramp's end is on the grid, for the ramp; otherwise the interval containing the ramp's end is
+first-order-hold approximated). Road manoeuvres (bump, road) augment the model with the Wk
+filter and hold the road inputs first-order between the grid samples: exact for those held
+inputs (agrees with CVODES driven by the same held signals to 1e-9), while against the exact
+road signals the error is that of the hold: measured 1e-3 relative in ``rms_wk_accel`` and
+about 1e-4 in the peaks on a class C road at 20 m/s with the 1 ms default grid, 5e-3 on a bump
+(whose rates jump). Use a finer grid or ``integrate`` when that matters.
+
+``integrate``: CVODES at tolerance ``tol`` (:mod:`icsus.trajectory`), mapped over the variants
+on ``workers`` threads.
+
+``compiled``: the compiled batched Dormand-Prince route of :mod:`icsus.compiled_sweep` (local
+error tolerance ``tol``) for force manoeuvres, with CVODES for what it does not cover (road
+manoeuvres, variants whose error estimate exceeds ``tol``, no C compiler: one warning line).
+
+``auto``: ``discrete`` when the model is affine in state and input, else ``compiled``.
+"""
 
 from __future__ import annotations
 
@@ -152,11 +174,36 @@ def _affine_parts(model: Model) -> ca.Function | None:
 def _affine_matrices(model: Model, P: np.ndarray) -> tuple[np.ndarray, ...]:
     """Per variant (columns of ``P``): A, B, f0 of ``xdot = A x + B u + f0`` and C, D, e0 of the
     outputs, stacked along a leading variant axis."""
-    n = P.shape[1]
     nx, no = model.nx, len(model.output_names)
-    parts = _affine_parts(model).map(n)(P)
     shapes = ((nx, nx), (nx, model.nu), (nx, 1), (no, nx), (no, model.nu), (no, 1))
-    return tuple(_unstack(part, r, c, n) for part, (r, c) in zip(parts, shapes, strict=True))
+    return _mapped_call(_affine_parts(model), P, shapes)
+
+
+@lru_cache(maxsize=64)
+def _mapped(f: ca.Function, n: int) -> ca.Function:
+    """``f`` with dense outputs, mapped over ``n`` columns (built once per function and count:
+    a chunked sweep maps the same count many times)."""
+    args = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
+    dense = ca.Function(f.name() + "_dense", args, [ca.densify(o) for o in f(*args)])
+    return dense.map(n)
+
+
+def _mapped_call(f: ca.Function, P: np.ndarray, shapes) -> tuple[np.ndarray, ...]:
+    """``f`` of every column of ``P`` as arrays ``(n, rows, cols)`` per output, evaluated into
+    numpy memory through a FunctionBuffer (no DM conversion: it cost a third of a linear sweep).
+
+    CasADi stores the mapped ``(rows, cols * n)`` results column-major, i.e. as C-ordered
+    ``(n, cols, rows)`` arrays, and reads the ``(np, n)`` input as C-ordered ``(n, np)``.
+    """
+    n = P.shape[1]
+    arg = np.ascontiguousarray(P.T, dtype=float)
+    outs = [np.empty((n, c, r)) for r, c in shapes]
+    buf, call = _mapped(f, n).buffer()
+    buf.set_arg(0, memoryview(arg))
+    for k, out in enumerate(outs):
+        buf.set_res(k, memoryview(out))
+    call()
+    return tuple(out.transpose(0, 2, 1) for out in outs)
 
 
 @lru_cache(maxsize=32)
@@ -178,16 +225,10 @@ def _affine_weighted(model: Model, P: np.ndarray) -> tuple[np.ndarray, ...]:
     """Per variant (columns of ``P``): ``Aa, Bu, fa`` stacked along a leading axis, and ``cw``."""
     if _affine_parts(model) is None:
         raise ModelError(f"model {model.name!r} is not affine in state and input")
-    n, nxi = P.shape[1], model.nx + wk_realization()[0].shape[0]
-    Aa, Bu, fa, cw = _affine_wk_parts(model).map(n)(P)
-    shapes = ((nxi, nxi), (nxi, model.nu), (nxi, 1))
-    out = [_unstack(M, r, c, n) for M, (r, c) in zip((Aa, Bu, fa), shapes, strict=True)]
-    return (*out, np.array(cw)[0, :nxi])
-
-
-def _unstack(M: ca.DM, rows: int, cols: int, n: int) -> np.ndarray:
-    """A mapped result (rows, cols*n) as an array (n, rows, cols)."""
-    return np.array(M).reshape(rows, n, cols).transpose(1, 0, 2)
+    nxi = model.nx + wk_realization()[0].shape[0]
+    shapes = ((nxi, nxi), (nxi, model.nu), (nxi, 1), (1, nxi))
+    Aa, Bu, fa, cw = _mapped_call(_affine_wk_parts(model), P, shapes)
+    return Aa, Bu, fa, cw[0, 0]
 
 
 def batched_expm(M: np.ndarray) -> np.ndarray:
@@ -225,17 +266,7 @@ def _discrete_chunk(
     # inputs w = [shape_j(t) for the manoeuvre's inputs, 1]; magnitudes folded into the matrices
     Bw = np.concatenate([B[:, :, iu] * Amag.T[:, None, :], f0], axis=2)
     nw = ni + 1
-    # signal rows over xi = [x; w]
-    Cs = np.zeros((n, len(rows), nx + nw))
-    for r, srow in enumerate(rows):
-        name = SIGNALS[srow]
-        if name in model.state_names:
-            Cs[:, r, model.state_names.index(name)] = 1.0
-        else:
-            o = model.output_names.index(name)
-            Cs[:, r, :nx] = C[:, o, :]
-            Cs[:, r, nx : nx + ni] = D[:, o, iu] * Amag.T
-            Cs[:, r, nx + ni] = e0[:, o, 0]
+    Cs = _signal_rows(model, rows, (C, D, e0), iu, 0, Amag.T)  # over xi = [x; w]
     # start: static equilibrium A x0 + f0 = 0 (least squares: zero-stiffness modes)
     x0 = -np.einsum("vij,vj->vi", np.linalg.pinv(A), f0[:, :, 0])
     # first-order-hold exact discretization: expm([[A, Bw, 0], [0, 0, I], [0, 0, 0]] dt)
@@ -265,42 +296,87 @@ def _discrete_chunk(
     last = s
     rest = nsteps - n_ramp
     if rest:
-        # inputs constant from here: xi_{k+1} = F xi_k with xi = [x; w]. Samples k0 + blk*b + j
-        # (j = 1..b) are O_j xi_(k0 + blk*b) with O_j = Cs F^j: one batched GEMM per chunk.
-        nxi = nx + nw
-        F = np.zeros((n, nxi, nxi))
-        F[:, :nx, :nx] = Phi
-        F[:, :nx, nx:] = G1
-        F[:, nx:, nx:] = np.eye(nw)
-        b = min(block, rest)
-        nr = len(rows)
-        O = np.empty((n, nr, b, nxi))  # O[:, r, j - 1] = row r of Cs F^j
-        O[:, :, 0] = np.matmul(Cs, F)
-        for j in range(1, b):
-            np.matmul(O[:, :, j - 1], F, out=O[:, :, j])
-        Fb = F
-        for _ in range(b - 1):  # F^b
-            Fb = np.matmul(Fb, F)
-        nblk = -(-rest // b)
-        Xi = np.empty((n, nxi, nblk))
-        Xi[:, :, 0] = np.concatenate([x, np.broadcast_to(shp[n_ramp], (n, nw))], axis=1)
-        for q in range(1, nblk):
-            Xi[:, :, q] = np.einsum("vij,vj->vi", Fb, Xi[:, :, q - 1])
-        full = rest // b
-        if full:  # rows r, samples (j, block) contiguous: reductions over the last axis
-            R = np.matmul(O.reshape(n, nr * b, nxi), Xi[:, :, :full]).reshape(n, nr, b * full)
-            np.maximum(peak, R.max(axis=2), out=peak)
-            np.maximum(peak, -R.min(axis=2), out=peak)
-            np.minimum(low, R.min(axis=2), out=low)
-            last = R.reshape(n, nr, b, full)[:, :, b - 1, full - 1]
-        tail = rest - full * b
-        if tail:
-            R = np.matmul(O[:, :, :tail].reshape(n, nr * tail, nxi), Xi[:, :, full : full + 1])
-            R = R.reshape(n, nr, tail)
-            np.maximum(peak, np.abs(R).max(axis=2), out=peak)
-            np.minimum(low, R.min(axis=2), out=low)
-            last = R[:, :, tail - 1]
+        xi = np.concatenate([x, np.broadcast_to(shp[n_ramp], (n, nw))], axis=1)
+        last = _constant_phase(Phi, G1, Cs, xi, rest, block, peak, low)
     return np.stack([last, peak, low])
+
+
+def _constant_phase(Phi, G1, Cs, xi, rest: int, block: int, peak, low) -> np.ndarray:
+    """The ``rest`` steps after the last breakpoint, where the inputs are constant: ``peak`` and
+    ``low`` updated in place; returns the signals at the last sample.
+
+    ``xi_{k+1} = F xi_k`` with ``xi = [x; w]``. Samples ``k0 + blk*b + j`` (j = 1..b) are
+    ``O_j xi_(k0 + blk*b)`` with ``O_j = Cs F^j``: one batched GEMM per chunk.
+    """
+    n, nx, nxi = Phi.shape[0], Phi.shape[1], xi.shape[1]
+    nw, nr = nxi - nx, Cs.shape[1]
+    F = np.zeros((n, nxi, nxi))
+    F[:, :nx, :nx] = Phi
+    F[:, :nx, nx:] = G1
+    F[:, nx:, nx:] = np.eye(nw)
+    b = min(block, rest)
+    O = np.empty((n, nr, b, nxi))  # O[:, r, j - 1] = row r of Cs F^j
+    O[:, :, 0] = np.matmul(Cs, F)
+    for j in range(1, b):
+        np.matmul(O[:, :, j - 1], F, out=O[:, :, j])
+    Fb = F
+    for _ in range(b - 1):  # F^b
+        Fb = np.matmul(Fb, F)
+    nblk = -(-rest // b)
+    Xi = np.empty((n, nxi, nblk))
+    Xi[:, :, 0] = xi
+    for q in range(1, nblk):
+        Xi[:, :, q] = np.einsum("vij,vj->vi", Fb, Xi[:, :, q - 1])
+    full = rest // b
+    if full:  # rows r, samples (j, block) contiguous: reductions over the last axis
+        R = np.matmul(O.reshape(n, nr * b, nxi), Xi[:, :, :full]).reshape(n, nr, b * full)
+        r_min = R.min(axis=2)
+        np.maximum(peak, R.max(axis=2), out=peak)
+        np.maximum(peak, -r_min, out=peak)
+        np.minimum(low, r_min, out=low)
+        last = R.reshape(n, nr, b, full)[:, :, b - 1, full - 1]
+    tail = rest - full * b
+    if tail:
+        R = np.matmul(O[:, :, :tail].reshape(n, nr * tail, nxi), Xi[:, :, full : full + 1])
+        R = R.reshape(n, nr, tail)
+        np.maximum(peak, np.abs(R).max(axis=2), out=peak)
+        np.minimum(low, R.min(axis=2), out=low)
+        last = R[:, :, tail - 1]
+    return last
+
+
+def _signal_rows(model: Model, rows, CDe, iu, n_extra: int, scale=None) -> np.ndarray:
+    """The signal rows ``rows`` (of :data:`SIGNALS`) over ``[x; extra states; w]`` with the
+    inputs ``w = [u_iu (times ``scale``, the magnitudes per variant), 1]``: ``(n, rows, .)``."""
+    C, D, e0 = CDe
+    n, nx = C.shape[0], model.nx
+    Cs = np.zeros((n, len(rows), nx + n_extra + len(iu) + 1))
+    for r, srow in enumerate(rows):
+        name = SIGNALS[srow]
+        if name in model.state_names:
+            Cs[:, r, model.state_names.index(name)] = 1.0
+        else:
+            o = model.output_names.index(name)
+            Cs[:, r, :nx] = C[:, o, :]
+            Cs[:, r, nx + n_extra : -1] = D[:, o, iu] if scale is None else D[:, o, iu] * scale
+            Cs[:, r, -1] = e0[:, o, 0]
+    return Cs
+
+
+def _step_quadratic_form(M: np.ndarray, c: np.ndarray, dt: float) -> np.ndarray:
+    """``Q`` with ``int_step a_w**2 = eta' Q eta`` for ``eta' = (M/dt) eta``, ``a_w = c' eta``.
+
+    ``Q = int_0^dt expm(M' s/dt) c c' expm(M s/dt) ds`` from Van Loan's block exponential
+    ``expm([[-M', c c' dt], [0, M]])``, symmetrized.
+    """
+    n, na = M.shape[0], M.shape[1]
+    VL = np.zeros((n, 2 * na, 2 * na))
+    VL[:, :na, :na] = -np.transpose(M, (0, 2, 1))
+    VL[:, :na, na:] = np.outer(c, c) * dt
+    VL[:, na:, na:] = M
+    EV = batched_expm(VL)
+    Q = np.matmul(np.transpose(EV[:, na:, na:], (0, 2, 1)), EV[:, :na, na:])
+    return 0.5 * (Q + np.transpose(Q, (0, 2, 1)))
 
 
 def _integrate_chunk(
@@ -379,18 +455,8 @@ def _discrete_road_chunk(
     Aa, Bu, fa, cw = _affine_weighted(model, P)  # the model with the one Wk augmentation
     nxi, nw = Aa.shape[1], len(iu) + 1
     Ba = np.concatenate([Bu[:, :, iu], fa], axis=2)
-    # signal rows over [xi; w]
     rows = sorted({SIGNALS.index(METRICS[m][0]) for m in metrics if METRICS[m][1] != "wk_rms"})
-    Cs = np.zeros((n, len(rows), nxi + nw))
-    for r, srow in enumerate(rows):
-        name = SIGNALS[srow]
-        if name in model.state_names:
-            Cs[:, r, model.state_names.index(name)] = 1.0
-        else:
-            o = model.output_names.index(name)
-            Cs[:, r, :nx] = C[:, o, :]
-            Cs[:, r, nxi:-1] = D[:, o, iu]
-            Cs[:, r, -1] = e0[:, o, 0]
+    Cs = _signal_rows(model, rows, (C, D, e0), iu, nxi - nx)  # over [xi; w]
     W = np.concatenate([U, np.ones((U.shape[0], 1))], axis=1)  # (nt, nw)
     # start: static equilibrium on the road heights at t = 0 (rates held at 0, as the statics)
     w0 = W[0].copy()
@@ -407,17 +473,7 @@ def _discrete_road_chunk(
     Phi, G1, G2 = E[:, :nxi, :nxi], E[:, :nxi, nxi : nxi + nw], E[:, :nxi, nxi + nw :] / dt
     wk = any(METRICS[m][1] == "wk_rms" for m in metrics)
     if wk:
-        # eta = [xi; w_k; delta_k] with delta_k = (w_k+1 - w_k)/dt obeys eta' = (M/dt) eta, and
-        # a_w = c' eta; Q = int_0^dt expm(M' s/dt) c c' expm(M s/dt) ds (Van Loan)
-        c = np.zeros(na)
-        c[:nxi] = cw
-        VL = np.zeros((n, 2 * na, 2 * na))
-        VL[:, :na, :na] = -np.transpose(M, (0, 2, 1))
-        VL[:, :na, na:] = np.outer(c, c) * dt
-        VL[:, na:, na:] = M
-        EV = batched_expm(VL)
-        Q = np.matmul(np.transpose(EV[:, na:, na:], (0, 2, 1)), EV[:, :na, na:])
-        Q = 0.5 * (Q + np.transpose(Q, (0, 2, 1)))
+        Q = _step_quadratic_form(M, np.concatenate([cw, np.zeros(na - nxi)]), dt)
     kd = man.discard_index()
     Cx, Cw = Cs[:, :, :nxi], Cs[:, :, nxi:]
     s = np.einsum("vrj,vj->vr", Cx, xi) + Cw @ W[0]
@@ -482,23 +538,8 @@ def evaluate(
         From :func:`maneuver`.
     metrics : sequence of str
         Names from :data:`METRICS`.
-    method : {"auto", "discrete", "integrate"}
-        ``discrete``: exact zero-order/first-order-hold discretization ``Phi = expm(A dt)`` of the
-        affine model, stepped for all variants at once with numpy (exact for the step inputs and,
-        when ``ramp_s`` is a multiple of the grid spacing, for the ramp; otherwise the interval
-        containing the ramp's end is first-order-hold approximated). Road manoeuvres (bump,
-        road) augment the model with the Wk filter and hold the road inputs first-order between
-        the grid samples: exact for those held inputs (agrees with CVODES driven by the same
-        held signals to 1e-9), while against the exact road signals the error is that of the
-        hold: measured 1e-3 relative in ``rms_wk_accel`` and about 1e-4 in the peaks on a
-        class C road at 20 m/s with the 1 ms default grid, 5e-3 on a bump (whose rates jump).
-        Use a finer grid or ``integrate`` when that matters. ``integrate``: CVODES at
-        tolerance ``tol``, mapped over the variants on ``workers`` threads. ``compiled``: the
-        compiled batched Dormand-Prince route of :mod:`icsus.compiled_sweep` (local error
-        tolerance ``tol``) for force manoeuvres, with CVODES for what it does not cover (road
-        manoeuvres, variants whose error estimate exceeds ``tol``, no C compiler: one warning
-        line). ``auto``: ``discrete`` when the model is affine in state and input, else
-        ``compiled``.
+    method : {"auto", "discrete", "integrate", "compiled"}
+        The route (the module's *Routes*; :func:`route` says which one runs).
     chunk : int
         Variants per batch (memory ~ chunk * block * 50 doubles).
     block : int
@@ -516,6 +557,27 @@ def evaluate(
         Metric values (units of :data:`METRICS`); NaN for variants without a static equilibrium.
     """
     maneuver = batch(maneuver)
+    values = _checked_request(model, base_params, param_names, values, maneuver, metrics, method)
+    method = route(model, maneuver, metrics, method)["route"]  # the one resolution of "auto"
+    P, Am = variant_vectors(model, maneuver, base_params, param_names, values)
+    bad = no_equilibrium_mask(model, P)
+    out = np.full((values.shape[0], len(metrics)), np.nan)
+    good = np.flatnonzero(~bad)
+    parts = [good[s : s + chunk] for s in range(0, good.size, chunk)]
+    run = _chunk_runner(model, maneuver, base_params, metrics, method, (P, Am), block, tol)
+    with ThreadPoolExecutor(max_workers=max(workers, 1)) as pool:
+        parallel = method == "discrete" and workers > 1 and len(parts) > 1
+        for idx, vals in zip(parts, (pool.map if parallel else map)(run, parts), strict=True):
+            out[idx] = vals
+            if progress is not None:
+                progress(idx.size)
+    if bad.any() and progress is not None:
+        progress(int(bad.sum()))
+    return out
+
+
+def _checked_request(model, base_params, param_names, values, maneuver, metrics, method):
+    """:func:`evaluate`'s arguments checked (one-line errors naming them); the values as floats."""
     check_metrics(metrics, maneuver)
     check_model(model, maneuver)
     check_names(model, maneuver, param_names, base_params)
@@ -533,52 +595,36 @@ def evaluate(
             f"model {model.name!r} ({model.kinematics} kinematics) is not affine in state and input; "
             "use method='integrate'"
         )
-    method = route(model, maneuver, metrics, method)["route"]  # the one resolution of "auto"
     split_values(model, maneuver, base_params)  # every base value present and valid
-    n = values.shape[0]
-    P, Am = variant_vectors(model, maneuver, base_params, param_names, values)
-    bad = no_equilibrium_mask(model, P)
-    out = np.full((n, len(metrics)), np.nan)
-    good = np.flatnonzero(~bad)
-    starts = list(range(0, good.size, chunk))
+    return values
+
+
+def _chunk_runner(model, man, base, metrics, method, PA, block, tol) -> Callable:
+    """``run(idx) -> (len(idx), len(metrics))``: the metrics of the variants ``idx`` (columns of
+    ``PA = (P, Amag)``) by the resolved ``method``."""
+    P, Am = PA
     U = None
-    if maneuver.is_road and method == "discrete":
-        u = road_signals(model, maneuver, base_params)(maneuver.time())
+    if man.is_road and method == "discrete":
+        u = road_signals(model, man, base)(man.time())
         U = np.stack([u[k] for k in ROAD_INPUTS], axis=1)
     rows = sorted({SIGNALS.index(METRICS[m][0]) for m in metrics if METRICS[m][1] != "wk_rms"})
+    where = {"final": 0, "peak_abs": 1, "min": 2}
 
-    def run(s: int) -> tuple[int, np.ndarray]:
-        idx = good[s : s + chunk]
-        if method == "discrete" and maneuver.is_road:
-            return s, _discrete_road_chunk(model, maneuver, P[:, idx], metrics, U)
+    def run(idx: np.ndarray) -> np.ndarray:
+        if method == "discrete" and man.is_road:
+            return _discrete_road_chunk(model, man, P[:, idx], metrics, U)
         if method == "discrete":
-            red = _discrete_chunk(model, maneuver, P[:, idx], Am[:, idx], rows, block)
+            red = _discrete_chunk(model, man, P[:, idx], Am[:, idx], rows, block)
             vals = np.empty((idx.size, len(metrics)))
             for j, m in enumerate(metrics):
-                _, how, _, _ = METRICS[m]
                 r = rows.index(SIGNALS.index(METRICS[m][0]))
-                vals[:, j] = red[{"final": 0, "peak_abs": 1, "min": 2}[how], :, r]
-            return s, vals
-        return s, _integrate_chunk(
-            model, maneuver, P[:, idx], Am[:, idx], metrics, tol, base_params, method == "compiled"
+                vals[:, j] = red[where[METRICS[m][1]], :, r]
+            return vals
+        return _integrate_chunk(
+            model, man, P[:, idx], Am[:, idx], metrics, tol, base, method == "compiled"
         )
 
-    def store(s: int, vals: np.ndarray) -> None:
-        idx = good[s : s + chunk]
-        out[idx] = vals
-        if progress is not None:
-            progress(idx.size)
-
-    if method == "discrete" and workers > 1 and len(starts) > 1:
-        with ThreadPoolExecutor(max_workers=workers) as pool:
-            for s, red in pool.map(run, starts):
-                store(s, red)
-    else:
-        for s in starts:
-            store(*run(s))
-    if bad.any() and progress is not None:
-        progress(int(bad.sum()))
-    return out
+    return run
 
 
 _VARY = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)=([^:]+):([^:]+):([0-9]+)(?::(lin|log))?$")

@@ -1,0 +1,385 @@
+"""The package's architecture as a test: layers, import direction, private names, function size.
+
+The layer map below is the one place the architecture is written down (ARCHITECTURE.md explains
+it): every module of ``src/icsus`` has a layer and the subpackage it belongs in. A module may
+import modules of its own layer or of lower layers only; ``generated/`` (``icsus_generated``) is
+read by the model layer and the documented exceptions; nothing imports sympy or ``derivation``
+at run time except where documented here; no module imports another module's private
+(``_underscore``) names. The checkers take a source root, so each is shown failing on a
+synthetic package planted in ``tmp_path``.
+"""
+
+from __future__ import annotations
+
+import ast
+import functools
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = "icsus"
+
+#: Layers from the bottom: a module imports its own layer and the ones before it.
+LAYERS = ("core", "inputs", "plot", "engine", "analysis", "interface")
+
+#: module -> (layer, target subpackage of the layout change; "" stays at the package root).
+#: The layout change moves each module to its subpackage after the parallel changes merge
+#: (ARCHITECTURE.md); until then the layer is enforced on the flat modules.
+LAYER_MAP: dict[str, tuple[str, str]] = {
+    # core: errors, limits and the output layer every other layer writes through
+    "errors": ("core", ""),
+    "limits": ("core", ""),
+    "quantity": ("core", ""),
+    "extras": ("core", ""),
+    "io": ("core", "io"),
+    # inputs: what a run is asked (parameters, manoeuvres, road, the metrics it reports)
+    "params": ("inputs", "params"),
+    "road": ("inputs", "inputs"),
+    "maneuvers": ("inputs", "inputs"),
+    "metrics": ("inputs", "inputs"),
+    "comfort": ("inputs", "inputs"),
+    "formats": ("inputs", "io"),
+    # plot: figure style and saving (the figures of the core move here with the layout change)
+    "report.plotting": ("plot", "plot"),
+    "report.sideview": ("plot", "plot"),
+    # engine: the generated models and the one trajectory builder
+    "model": ("engine", "engine"),
+    "numeric": ("engine", "engine"),
+    "statics": ("engine", "engine"),
+    "trajectory": ("engine", "engine"),
+    "simulate": ("engine", "engine"),
+    "compiled": ("engine", "engine"),
+    "compiled_sweep": ("engine", "engine"),
+    "verification": ("engine", "engine"),
+    # analysis: one module per analysis
+    "linear": ("analysis", "analysis"),
+    "modes": ("analysis", "analysis"),
+    "sensitivity": ("analysis", "analysis"),
+    "sweep": ("analysis", "analysis"),
+    "optimize": ("analysis", "analysis"),
+    "gsa": ("analysis", "analysis"),
+    "distributed": ("analysis", "analysis"),
+    "ride": ("analysis", "analysis"),
+    "steering": ("analysis", "analysis"),
+    "checkup": ("analysis", "analysis"),
+    "thesis_figures": ("analysis", "analysis"),
+    "bench": ("analysis", "analysis"),
+    "mjcf": ("analysis", "export"),
+    # interface: the report, the command line, the package's re-exports
+    "": ("interface", ""),
+    "__main__": ("interface", ""),
+    "demo": ("interface", "report"),
+    "report": ("interface", "report"),
+    "cli": ("interface", "cli"),
+}
+
+#: Modules that read the generated package, and why.
+GENERATED_READERS = {
+    "model": "loads the generated models",
+    "params": "reads the generated parameter table (the one symbol table)",
+    "verification": "reads the generated verification records",
+    "checkup": "reads the chain drive's citation from the generated drive module",
+}
+
+#: Modules that import sympy or the derivation at run time, and why.
+SYMBOLIC_AT_RUN_TIME = {
+    "bench": "the naive route of `make bench` (lambdify of the derived equations) is its baseline",
+    "verification": "`icsus verify --rederive` derives again to compare; optional, imported late",
+}
+
+#: Functions over :data:`MAX_LINES` lines, and why (a docstring saying why is the other way).
+MAX_LINES = 80
+LONG_FUNCTIONS = {
+    "src/icsus/params.py::load_params": "owned by a parallel change",
+    "src/icsus/report/braking.py::render": "owned by a parallel change",
+    "src/icsus/report/traction.py::render": "owned by a parallel change",
+    "src/icsus/ride.py::ride_time": "owned by a parallel change",
+    "src/icsus/steering.py::load_geometry": "owned by a parallel change",
+    "src/icsus/steering.py::optimize_bump_steer": "owned by a parallel change",
+    "src/icsus/distributed.py::definition": "owned by a parallel change (store metadata)",
+    "src/icsus/optimize.py::optimize": "owned by a parallel change (optimizer message)",
+    "src/icsus/mjcf.py::mjcf_model": "outside this change's modules: split it at the layout change",
+    "src/icsus/statics.py::equilibrium": "outside this change's modules: split it at the layout change",
+    "derivation/exact.py::derive": "owned by a parallel change (derivation components)",
+    "derivation/family.py::spec": "owned by a parallel change (derivation components)",
+    "derivation/mechanics.py::derive": "owned by a parallel change (derivation components)",
+    "derivation/verify.py::derived_equations": "owned by a parallel change (derivation components)",
+}
+
+
+@dataclass(frozen=True)
+class Import:
+    """One import of a module: the module it names (resolved) and the names it takes."""
+
+    module: str
+    names: tuple[str, ...]
+    line: int
+
+
+def modules(src: Path, package: str) -> dict[str, Path]:
+    """``{dotted name relative to the package ("" for the package): file}``."""
+    out = {}
+    for f in sorted((src / package).rglob("*.py")):
+        parts = list(f.relative_to(src / package).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        out[".".join(parts)] = f
+    return out
+
+
+def _absolute(name: str, package: str) -> str:
+    return package if not name else f"{package}.{name}"
+
+
+def _parse(path: Path) -> ast.Module:
+    return _parse_text(path.read_text(encoding="utf-8"))
+
+
+@functools.cache
+def _parse_text(text: str) -> ast.Module:
+    return ast.parse(text)
+
+
+def imports(src: Path, package: str, name: str, path: Path, known=None) -> list[Import]:
+    """Every import in the module (top level and inside functions), resolved to absolute names;
+    ``from . import x`` names the submodule ``x`` when there is one."""
+    if known is None:
+        known = {_absolute(m, package) for m in modules(src, package)}
+    here = _absolute(name, package).split(".")
+    pkg = here if path.name == "__init__.py" else here[:-1]
+    out = []
+    for node in ast.walk(_parse(path)):
+        if isinstance(node, ast.Import):
+            out += [Import(a.name, (), node.lineno) for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                base = ".".join(pkg[: len(pkg) - node.level + 1] + ([base] if base else []))
+            for a in node.names:
+                sub = f"{base}.{a.name}"
+                if sub in known:
+                    out.append(Import(sub, (), node.lineno))
+                else:
+                    out.append(Import(base, (a.name,), node.lineno))
+    return out
+
+
+def layer_of(name: str, layer_map: dict[str, tuple[str, str]]) -> str | None:
+    """The layer of a module: its own entry, else its package's (``cli.sweep`` -> ``cli``)."""
+    parts = name.split(".")
+    for k in range(len(parts), -1, -1):
+        key = ".".join(parts[:k])
+        if key in layer_map and (k or not name):
+            return layer_map[key][0]
+    return None
+
+
+def direction_violations(
+    src: Path, package: str, layer_map: dict[str, tuple[str, str]], layers=LAYERS
+) -> list[str]:
+    """Imports from a lower layer into a higher one, and modules missing from the map."""
+    bad = []
+    mods = modules(src, package)
+    known = {_absolute(m, package) for m in mods}
+    for name, path in mods.items():
+        mine = layer_of(name, layer_map)
+        if mine is None:
+            bad.append(f"{name or package}: not in the layer map")
+            continue
+        for imp in imports(src, package, name, path, known):
+            if imp.module != package and not imp.module.startswith(package + "."):
+                continue
+            other = imp.module[len(package) + 1 :]
+            theirs = layer_of(other, layer_map)
+            if theirs is not None and layers.index(theirs) > layers.index(mine):
+                bad.append(
+                    f"{name or package} ({mine}) imports {other or package} ({theirs}), line {imp.line}"
+                )
+    return bad
+
+
+def private_violations(src: Path, package: str) -> list[str]:
+    """Private names taken from another module, and private modules taken from outside their
+    package: ``from x import _y``, ``x._y`` on an imported module, ``pkg._mod`` from elsewhere."""
+    bad = []
+    mods = modules(src, package)
+    known = {_absolute(m, package) for m in mods}
+    for name, path in mods.items():
+        me = _absolute(name, package)
+        my_pkg = me if path.name == "__init__.py" else me.rsplit(".", 1)[0]
+        aliases: dict[str, str] = {}
+        tree = _parse(path)
+        for imp in imports(src, package, name, path, known):
+            if not (imp.module == package or imp.module.startswith(package + ".")):
+                continue
+            leaf = imp.module.rsplit(".", 1)[-1]
+            if not imp.names and _private(leaf) and imp.module.rsplit(".", 1)[0] != my_pkg:
+                bad.append(f"{me} imports the private module {imp.module}, line {imp.line}")
+            for n in imp.names:
+                if _private(n) and imp.module != me:
+                    bad.append(f"{me} imports the private name {imp.module}.{n}, line {imp.line}")
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom | ast.Import):
+                for a in node.names:
+                    aliases[a.asname or a.name.split(".")[0]] = a.name
+        for node in ast.walk(tree):
+            if (
+                isinstance(node, ast.Attribute)
+                and isinstance(node.value, ast.Name)
+                and node.value.id in aliases
+                and _private(node.attr)
+                and _is_module(known, me, aliases[node.value.id])
+            ):
+                bad.append(
+                    f"{me} reads the private name {node.value.id}.{node.attr}, line {node.lineno}"
+                )
+    return bad
+
+
+def _private(name: str) -> bool:
+    return name.startswith("_") and not (name.startswith("__") and name.endswith("__"))
+
+
+def _is_module(known: set[str], me: str, imported: str) -> bool:
+    """Whether an imported name (``x`` of ``from . import x``) is a module of the package."""
+    if imported in known:
+        return True
+    pkg = me.rsplit(".", 1)[0]
+    return any(c.endswith("." + imported) and c.startswith(pkg) for c in known)
+
+
+def reader_violations(
+    src: Path, package: str, forbidden: str, allowed: dict[str, str]
+) -> list[str]:
+    """Imports of ``forbidden`` (a top-level package) from modules not in ``allowed``."""
+    bad = []
+    mods = modules(src, package)
+    known = {_absolute(m, package) for m in mods}
+    for name, path in mods.items():
+        for imp in imports(src, package, name, path, known):
+            if imp.module.split(".")[0] == forbidden and name not in allowed:
+                bad.append(f"{name or package} imports {imp.module}, line {imp.line}")
+    return bad
+
+
+def long_functions(
+    root: Path, folders: tuple[str, ...], max_lines: int = MAX_LINES
+) -> dict[str, int]:
+    """``{"path::name": lines}`` of the functions over ``max_lines`` whose docstring does not say
+    why (a docstring containing "long because")."""
+    out = {}
+    for folder in folders:
+        for f in sorted((root / folder).rglob("*.py")):
+            for node in ast.walk(_parse(f)):
+                if not isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                    continue
+                n = node.end_lineno - node.lineno + 1
+                if n > max_lines and "long because" not in (ast.get_docstring(node) or "").lower():
+                    out[f"{f.relative_to(root).as_posix()}::{node.name}"] = n
+    return out
+
+
+# -- the package -----------------------------------------------------------------------------
+SRC = ROOT / "src"
+
+
+def test_every_module_is_in_the_layer_map_and_imports_downwards():
+    assert direction_violations(SRC, PACKAGE, LAYER_MAP) == []
+
+
+def test_the_layer_map_names_only_existing_modules():
+    names = set(modules(SRC, PACKAGE))
+    assert not [m for m in LAYER_MAP if m not in names]
+    assert {layer for layer, _ in LAYER_MAP.values()} <= set(LAYERS)
+
+
+def test_no_module_imports_a_private_name_of_another():
+    assert private_violations(SRC, PACKAGE) == []
+
+
+def test_generated_code_is_read_by_the_model_layer_and_the_documented_readers():
+    assert reader_violations(SRC, PACKAGE, "icsus_generated", GENERATED_READERS) == []
+
+
+@pytest.mark.parametrize("symbolic", ["sympy", "derivation"])
+def test_no_symbolic_code_at_run_time_except_where_documented(symbolic):
+    assert reader_violations(SRC, PACKAGE, symbolic, SYMBOLIC_AT_RUN_TIME) == []
+
+
+def test_no_function_over_80_lines_unless_it_says_why():
+    found = long_functions(ROOT, ("src/icsus", "derivation", "tests"))
+    assert sorted(set(found) - set(LONG_FUNCTIONS)) == [], "split them, or say why"
+    stale = sorted(set(LONG_FUNCTIONS) - set(found))
+    assert stale == [], "no longer over the limit: take them off the allow-list"
+
+
+# -- the checkers catch what they are for (a synthetic package) ------------------------------
+def _package(tmp_path: Path, files: dict[str, str]) -> Path:
+    for rel, text in {"__init__.py": "", **files}.items():
+        f = tmp_path / "pkg" / rel
+        f.parent.mkdir(parents=True, exist_ok=True)
+        f.write_text(text, encoding="utf-8")
+    return tmp_path
+
+
+SYNTHETIC = {
+    "": ("interface", ""),
+    "low": ("core", ""),
+    "mid": ("engine", ""),
+    "top": ("analysis", ""),
+}
+
+
+def test_an_upward_import_is_caught(tmp_path):
+    ok = {"low.py": "X = 1\n", "mid.py": "from .low import X\n", "top.py": "from . import mid\n"}
+    src = _package(tmp_path, ok)
+    assert direction_violations(src, "pkg", SYNTHETIC) == []
+    (src / "pkg" / "low.py").write_text("def f():\n    from .top import g\n", encoding="utf-8")
+    bad = direction_violations(src, "pkg", SYNTHETIC)
+    assert bad == ["low (core) imports top (analysis), line 2"]
+    (src / "pkg" / "new.py").write_text("", encoding="utf-8")
+    assert "new: not in the layer map" in direction_violations(src, "pkg", SYNTHETIC)
+
+
+def test_a_private_name_of_another_module_is_caught(tmp_path):
+    files = {
+        "low.py": "_helper = 1\nPUBLIC = 2\n",
+        "mid.py": "from .low import PUBLIC\nfrom . import low\nY = low.PUBLIC\n",
+        "sub/__init__.py": "",
+        "sub/_private.py": "",
+        "sub/user.py": "from . import _private\n",
+    }
+    src = _package(tmp_path, files)
+    assert private_violations(src, "pkg") == []
+    (src / "pkg" / "mid.py").write_text("from .low import _helper\n", encoding="utf-8")
+    assert private_violations(src, "pkg") == [
+        "pkg.mid imports the private name pkg.low._helper, line 1"
+    ]
+    (src / "pkg" / "mid.py").write_text("from . import low\nY = low._helper\n", encoding="utf-8")
+    assert private_violations(src, "pkg") == ["pkg.mid reads the private name low._helper, line 2"]
+    (src / "pkg" / "mid.py").write_text("from .sub import _private\n", encoding="utf-8")
+    assert private_violations(src, "pkg") == [
+        "pkg.mid imports the private module pkg.sub._private, line 1"
+    ]
+
+
+def test_a_reader_of_generated_or_symbolic_code_is_caught(tmp_path):
+    src = _package(
+        tmp_path, {"model.py": "import gen\n", "sweep.py": "def f():\n    import sympy\n"}
+    )
+    assert reader_violations(src, "pkg", "gen", {"model": "loads it"}) == []
+    assert reader_violations(src, "pkg", "sympy", {}) == ["sweep imports sympy, line 2"]
+
+
+def test_a_long_function_is_caught_unless_it_says_why(tmp_path):
+    body = "".join(f"    x{i} = {i}\n" for i in range(80))
+    (tmp_path / "m").mkdir()
+    (tmp_path / "m" / "a.py").write_text(
+        f"def short():\n    pass\n\n\ndef long():\n{body}", encoding="utf-8"
+    )
+    assert long_functions(tmp_path, ("m",)) == {"m/a.py::long": 81}
+    why = '    """Long because it is a table."""\n'
+    (tmp_path / "m" / "a.py").write_text(f"def long():\n{why}{body}", encoding="utf-8")
+    assert long_functions(tmp_path, ("m",)) == {}
