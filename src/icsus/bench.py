@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -16,7 +18,14 @@ from .metrics import SIGNALS, metric_values
 from .params import builtin
 from .sweep import evaluate
 
-__all__ = ["naive_route", "loosest_tolerance", "main"]
+__all__ = [
+    "naive_route",
+    "loosest_tolerance",
+    "blas_state",
+    "blas_unset_environment",
+    "linear_walls",
+    "main",
+]
 
 BENCH_METRICS = ("peak_abs_theta", "min_R1", "final_y")
 VARIED = {"interconnected": ("k", "c", "I", "H"), "hybrid": ("k1", "k2", "c1", "c2")}
@@ -25,6 +34,11 @@ VARIED = {"interconnected": ("k", "c", "I", "H"), "hybrid": ("k1", "k2", "c1", "
 TARGET = 1e-6
 #: Tolerances tried, loosest first.
 TOLERANCES = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
+#: Settings some machines export for older OpenBLAS builds (which crash or compute wrong results
+#: on some processors without them); they pick a slower kernel of a current numpy's OpenBLAS.
+#: The bench reports them and, when set, measures the linear sweep again in a child process
+#: with both unset (never changed for this process, the tests or CI).
+BLAS_VARIABLES = ("OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE")
 
 
 def _derivation():
@@ -139,19 +153,79 @@ def _row(label: str, s_per_variant: float, naive_s: float, err: float, tol: str)
     )
 
 
-def _linear(ps, man, rng, name: str) -> dict:
-    m = _model(name)
+def blas_state() -> dict:
+    """The BLAS settings of this process: :data:`BLAS_VARIABLES` (None when unset) and the
+    kernels the loaded BLAS libraries run (threadpoolctl: library, core type, threads)."""
+    try:
+        from threadpoolctl import threadpool_info  # noqa: PLC0415 - the bench extra
+    except ImportError:
+        kernels = ["threadpoolctl not installed (pip install icsus[bench])"]
+    else:
+        kernels = [
+            f"{i.get('internal_api')} {i.get('version')} {i.get('architecture')}, "
+            f"{i.get('num_threads')} threads"
+            for i in threadpool_info()
+            if i.get("user_api") == "blas"
+        ]
+    return {"variables": {k: os.environ.get(k) for k in BLAS_VARIABLES}, "kernels": kernels}
+
+
+def _linear_variants(ps, name: str) -> tuple[tuple[str, ...], np.ndarray]:
+    """The bench's 10,000 variants of a linear model: its varied names by +-20 %, seeded."""
     names = VARIED[name]
     base = np.array([ps[n] for n in names])
-    vals = base * rng.uniform(0.8, 1.2, (10000, len(names)))
+    return names, base * np.random.default_rng(2015).uniform(0.8, 1.2, (10000, len(names)))
+
+
+def linear_walls(ps, man) -> dict[str, float]:
+    """Wall time of the batched exact discretization of 10,000 variants per linear model, s
+    (after a warm-up that builds the CasADi functions)."""
+    walls = {}
+    for name in VARIED:
+        m = _model(name)
+        names, vals = _linear_variants(ps, name)
+        evaluate(m, ps, names, vals[:10], man, BENCH_METRICS)  # warm-up: CasADi functions built
+        walls[name] = _timed(
+            lambda m=m, n=names, v=vals: evaluate(m, ps, n, v, man, BENCH_METRICS)
+        )[1]
+    return walls
+
+
+def blas_unset_environment(environ=None) -> dict[str, str] | None:
+    """A copy of ``environ`` (default this process's) without :data:`BLAS_VARIABLES`, or None
+    when neither is set (this process then already runs without them)."""
+    environ = os.environ if environ is None else environ
+    if not any(k in environ for k in BLAS_VARIABLES):
+        return None
+    return {k: v for k, v in environ.items() if k not in BLAS_VARIABLES}
+
+
+def _linear_without_blas_settings() -> dict | None:
+    """:func:`linear_walls` in a child process with :data:`BLAS_VARIABLES` unset (None when
+    none is set here): ``{"walls": ..., "blas": blas_state()}`` of the child."""
+    env = blas_unset_environment()
+    if env is None:
+        return None
+    out = subprocess.run(
+        [sys.executable, "-m", "icsus.bench", "--linear-only"],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _linear(ps, man, name: str, wall: float) -> dict:
+    m = _model(name)
+    names, vals = _linear_variants(ps, name)
     ref_idx = np.arange(0, 10000, 50)
     ref = evaluate(m, ps, names, vals[ref_idx], man, BENCH_METRICS, method="integrate", tol=1e-12)
     rtol, naive_s, naive_err = _naive(name, "linear", ps, names, vals[ref_idx], ref, man, 20)
-    evaluate(m, ps, names, vals[:10], man, BENCH_METRICS)  # warm-up: CasADi functions built
-    lin, wall = _timed(lambda: evaluate(m, ps, names, vals, man, BENCH_METRICS))
+    lin = evaluate(m, ps, names, vals[ref_idx], man, BENCH_METRICS)
     print(f"\n{name} (linear kinematics), varied {', '.join(names)} by +-20 %:")
     _row("(a) lambdify + solve_ivp (DOP853)", naive_s, naive_s, naive_err, f"rtol {rtol:g}")
-    _row("(b) batched exact discretization", wall / 1e4, naive_s, _rel(lin[ref_idx], ref), "none")
+    _row("(b) batched exact discretization", wall / 1e4, naive_s, _rel(lin, ref), "none")
     print(f"      10,000 variants in {wall:.3f} s wall")
     return {"naive_s": naive_s, "naive_rtol": rtol, "wall": wall}
 
@@ -255,16 +329,44 @@ def _road() -> dict:
     }
 
 
-def main() -> int:
+def _print_blas(here: dict, unset: dict | None, walls: dict[str, float]) -> dict:
+    """The BLAS lines of the report and their JSON figures."""
+    given = ", ".join(f"{k}={v}" for k, v in here["variables"].items() if v is not None)
+    print(f"BLAS: {given or ', '.join(BLAS_VARIABLES) + ' not set'}; " + "; ".join(here["kernels"]))
+    out = {"blas_variables": here["variables"], "blas_kernels": here["kernels"]}
+    if unset is None:
+        return out
+    wall = float(np.mean(list(walls.values())))
+    wall_unset = float(np.mean(list(unset["walls"].values())))
+    print(
+        f"  linear sweep, 10,000 variants: {wall:.3f} s here, {wall_unset:.3f} s with "
+        f"{' and '.join(BLAS_VARIABLES)} unset (child process: {'; '.join(unset['blas']['kernels'])}); "
+        f"ratio {wall / wall_unset:.2f}"
+    )
+    out |= {
+        "linear_sweep_10000_wall_s_blas_unset": wall_unset,
+        "blas_unset_kernels": unset["blas"]["kernels"],
+        "blas_settings_slowdown": wall / wall_unset,
+    }
+    return out
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
     ps = builtin("sport")
     man = maneuver("traction-step", duration=20.0, n_samples=2001)
+    if argv == ["--linear-only"]:  # the child of _linear_without_blas_settings
+        print(json.dumps({"walls": linear_walls(ps, man), "blas": blas_state()}))
+        return 0
     rng = np.random.default_rng(2015)
     print(
         f"manoeuvre: traction step, {man.duration:g} s, {man.n_samples} samples; metrics "
         f"{', '.join(BENCH_METRICS)}; every route at the loosest tolerance (of "
         f"{TOLERANCES[0]:g} ... {TOLERANCES[-1]:g}) within {TARGET:g} of CVODES at 1e-12"
     )
-    lin = {name: _linear(ps, man, rng, name) for name in ("interconnected", "hybrid")}
+    walls = linear_walls(ps, man)
+    blas = _print_blas(blas_state(), _linear_without_blas_settings(), walls)
+    lin = {name: _linear(ps, man, name, walls[name]) for name in VARIED}
     ex = _exact(ps, man, rng)
     road = _road()
     naive_s = float(np.mean([r["naive_s"] for r in lin.values()]))
@@ -285,6 +387,7 @@ def main() -> int:
                 "cvodes_tol": ex["cvodes_tol"],
                 "compiled_tol": ex["compiled_tol"],
                 "exact_wall_s_by_variants": {str(k): v for k, v in ex["per_n"].items()},
+                **blas,
                 **road,
             }
         )
