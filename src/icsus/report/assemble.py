@@ -21,12 +21,14 @@ from . import (
     thesis_check,
     traction,
     two_sets,
+    verdict,
 )
 from .document import Report, Section
 
-__all__ = ["SECTIONS", "main", "run"]
+__all__ = ["SECTIONS", "sections", "main", "run"]
 
 SECTIONS: tuple[Section, ...] = (
+    verdict.SECTION,
     thesis_check.SECTION,
     modal.SECTION,
     traction.SECTION,
@@ -39,6 +41,17 @@ SECTIONS: tuple[Section, ...] = (
     two_sets.SECTION,
 )
 """The report's sections in order; a new section is one module with a ``SECTION`` added here."""
+
+
+def sections(params: str) -> tuple[Section, ...]:
+    """The sections of a report on ``params``: all of :data:`SECTIONS`, but the comparison of
+    the two built-in sets only on a built-in set (a report about a file states nothing of
+    another set)."""
+    from ..params import is_file_spec
+
+    if is_file_spec(params):
+        return tuple(s for s in SECTIONS if s is not two_sets.SECTION)
+    return SECTIONS
 
 
 def run(out: str | os.PathLike[str] = "out", *, params: str = "sport", quiet: bool = False) -> Path:
@@ -66,14 +79,15 @@ def run(out: str | os.PathLike[str] = "out", *, params: str = "sport", quiet: bo
     if final.exists() and not final.is_dir():
         raise ParameterError(f"--out {os.fspath(out)!r} is a file, not a folder")
     ps = load_param_spec(params, [], [])
+    chosen = sections(params)
     t_all = time.perf_counter()
     # every number first: a section that cannot be computed leaves a previous report untouched
     computed = []
     timings = {}
-    for i, section in enumerate(SECTIONS, 1):
+    for i, section in enumerate(chosen, 1):
         t0 = time.perf_counter()
         if not quiet:
-            print(f"[{i}/{len(SECTIONS)}] {section.name} ...", end="", flush=True, file=sys.stderr)
+            print(f"[{i}/{len(chosen)}] {section.name} ...", end="", flush=True, file=sys.stderr)
         computed.append(section.compute(ps))
         timings[section.name] = time.perf_counter() - t0
         if not quiet:
@@ -86,7 +100,7 @@ def run(out: str | os.PathLike[str] = "out", *, params: str = "sport", quiet: bo
         t_render = time.perf_counter()
         if not quiet:
             print("figures and report ...", end="", flush=True, file=sys.stderr)
-        for section, nums in zip(SECTIONS, computed, strict=True):
+        for section, nums in zip(chosen, computed, strict=True):
             t0 = time.perf_counter()
             section.render(rep, nums)
             timings[section.name] += time.perf_counter() - t0
@@ -98,15 +112,15 @@ def run(out: str | os.PathLike[str] = "out", *, params: str = "sport", quiet: bo
             os.replace(fig, final / "figures" / fig.name)
         rep.out = final
         rep.numbers["parameter_set"] = params
-        path = rep.write(f"icsus demo: the interconnected suspension on the '{params}' set")
+        path = rep.write(f"icsus report: the suspension layouts of {params}")
     if not quiet:
         print(
             f"wrote {path} ({len(list((final / 'figures').iterdir()))} figures) in "
             f"{time.perf_counter() - t_all:.1f} s",
             file=sys.stderr,
         )
-        print("findings:")
-        for c in rep.conclusions:
+        print("findings that differ between the layouts:")
+        for c in rep.summary or rep.conclusions:
             print(f"  - {c}")
     return path
 

@@ -49,6 +49,9 @@ class Report:
     numbers: dict[str, Any] = field(default_factory=dict)
     conclusions: list[str] = field(default_factory=list)
     timings: dict[str, float] = field(default_factory=dict)
+    #: The short list at the top (the verdict's findings that differ between layouts); empty:
+    #: every conclusion.
+    summary: list[str] = field(default_factory=list)
 
     @property
     def figures(self) -> Path:
@@ -94,7 +97,7 @@ class Report:
 
     def html(self, title: str) -> str:
         """The whole report as one HTML document."""
-        summary = "".join(f"<li>{html.escape(c)}</li>" for c in self.conclusions)
+        summary = "".join(f"<li>{html.escape(c)}</li>" for c in self.summary or self.conclusions)
         timing = ", ".join(f"{k} {v:.1f} s" for k, v in self.timings.items())
         return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{html.escape(title)}</title>
@@ -109,10 +112,11 @@ figcaption {{ font-size: 0.9em; color: #555; }}
 pre {{ background: #f6f6f6; padding: 0.6em; overflow-x: auto; font-size: 0.85em; }}
 </style></head><body>
 <h1>{html.escape(title)}</h1>
-<p>Written by <code>python -m icsus.demo</code> (<code>make demo</code>). Every statement in the
-summary and in the highlighted paragraphs is composed from the numbers computed in this run;
-they are also in <code>numbers.json</code>. Section timings: {html.escape(timing)}.</p>
-<h2>Summary of findings</h2><ul>{summary}</ul>
+<p>Written by <code>icsus report</code> (<code>python -m icsus.report</code>, <code>make
+demo</code>). Every statement in the summary and in the highlighted paragraphs is composed from the
+numbers computed in this run; they are also in <code>numbers.json</code>. Section timings:
+{html.escape(timing)}.</p>
+<h2>Findings that differ between the layouts</h2><ul>{summary}</ul>
 {"".join(self.parts)}
 </body></html>
 """

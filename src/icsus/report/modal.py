@@ -185,7 +185,7 @@ def render(rep: Report, nums: ModesNumbers) -> None:
             path = figures.mode_shapes(
                 model(name), nums.figure_data["params"], rep.figures / f"modes_{name}.png"
             )
-            rep.figure(path, f"Mode shapes of the {name} layout (sport set), ± along each shape.")
+            rep.figure(path, f"Mode shapes of the {name} layout, ± along each shape.")
     rep.table(
         (
             "layout",
