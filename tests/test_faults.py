@@ -255,3 +255,102 @@ def test_exact_sweep_with_a_corrupt_cache_rebuilds_and_agrees(tmp_path, capsys, 
     assert all(C._verified(lib) for lib in libs)
     a, b = (xr.open_dataset(tmp_path / n)["min_R1"].values for n in ("a.nc", "b.nc"))
     assert a.tobytes() == b.tobytes()
+
+
+# --------------------------------------------------------------------------- Ctrl-C
+
+
+def _interrupt_after(args, *, wait_for: bytes | None = None, delay: float = 0.0, group=False):
+    """Run icsus, press Ctrl-C (after ``delay`` s or once stderr shows ``wait_for``)."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "icsus", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        start_new_session=True,  # its own process group, as a terminal's foreground job
+        env=dict(os.environ, PYTHONHASHSEED="0"),
+    )
+    seen = b""
+    if wait_for is not None:
+        deadline = time.monotonic() + 240
+        while wait_for not in seen and time.monotonic() < deadline:
+            chunk = os.read(proc.stderr.fileno(), 256)
+            if not chunk:
+                break
+            seen += chunk
+    time.sleep(delay)
+    if group:
+        os.killpg(proc.pid, signal.SIGINT)  # what a terminal does: the workers get it too
+    else:
+        proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=240)
+    return proc.returncode, (seen + err).decode(errors="replace")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("delay", [0.3, 0.8, 2.0])
+def test_ctrl_c_during_start_up_is_one_line(delay):
+    """While numpy, CasADi and the models import (it was a 63-line traceback)."""
+    code, err = _interrupt_after(["verify", "--quiet"], delay=delay)
+    if code == 0:
+        pytest.skip("the command finished before the signal")
+    assert code == 130, err
+    assert err == "icsus: interrupted\n", err
+
+
+@pytest.mark.slow
+def test_ctrl_c_during_ride_time_is_an_interruption_not_a_failure():
+    """CasADi reported the interrupted integration as a failure (exit 1, two lines)."""
+    args = ["ride", "--model", "hybrid", "--method", "time", "--seeds", "6", "--duration", "300"]
+    code, err = _interrupt_after(args, delay=9.0)
+    assert code == 130, err
+    assert err == "icsus: interrupted\n", err
+
+
+@pytest.mark.slow
+def test_ctrl_c_of_a_dask_sweep_is_one_line_and_resumes(tmp_path):
+    """A real Ctrl-C reaches the workers too: they printed 62 lines of tracebacks."""
+    pytest.importorskip("distributed")
+    store = tmp_path / "d.zarr"
+    args = ["sweep", "--model", "conventional", "--maneuver", "braking", "--duration", "5"]
+    args += ["--vary", "k1=1e5:2e5:40", "--metric", "min_R1", "--store", str(store)]
+    args += ["--chunk-size", "2", "--workers", "2", "--method", "integrate"]
+    args += ["--out", str(tmp_path / "d.nc")]
+    code, err = _interrupt_after(args, wait_for=b"chunks committed", group=True)
+    assert code == 130, err
+    lines = [ln for ln in err.replace("\r", "\n").splitlines() if ln.strip()]
+    assert "Traceback" not in err
+    assert [ln for ln in lines if "committed" not in ln] == [
+        f"icsus sweep: interrupted; finished chunks are in {store}: "
+        "run the same command again to resume"
+    ], err
+    res = _icsus(*args, "--quiet", cwd=tmp_path)
+    assert res.returncode == 0 and res.stderr == "", res.stderr
+
+
+def test_interrupt_turned_into_another_error_is_still_an_interruption(capsys, monkeypatch):
+    """A library that catches the KeyboardInterrupt and raises its own error (CasADi's
+    "rhs failed: KeyboardInterrupt") is reported as the interruption, exit 130, one line."""
+    import argparse
+
+    import icsus.cli as cli
+    from icsus.errors import SimulationError
+
+    def swallowing(args):
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(1)
+        except KeyboardInterrupt:
+            raise SimulationError("rhs failed: KeyboardInterrupt") from None
+
+    orig = cli.build_parser
+
+    def build():
+        p = orig()
+        sub = next(a for a in p._actions if isinstance(a, argparse._SubParsersAction))
+        sub.add_parser("swallow").set_defaults(func=swallowing)
+        return p
+
+    monkeypatch.setattr(cli, "build_parser", build)
+    assert cli.main(["swallow"]) == 130
+    assert capsys.readouterr().err == "icsus: interrupted\n"
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored

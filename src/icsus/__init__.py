@@ -21,7 +21,16 @@ submodule (import from it as ``from icsus.model import Model``). The batch modul
 
 from __future__ import annotations
 
-from . import linear, maneuvers, metrics, modes, params, statics
+# first: when icsus is the program, a Ctrl-C during the heavy imports is one line, exit 130
+from . import (
+    _interrupt,  # noqa: F401  (icsus._interrupt.during_startup runs on import)
+    linear,
+    maneuvers,
+    metrics,
+    modes,
+    params,
+    statics,
+)
 from . import simulate as simulate  # the submodule (see the naming rule above)
 from .errors import (
     EquilibriumError,

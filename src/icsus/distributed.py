@@ -865,14 +865,17 @@ def _compute(
                         f"({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else 'no reply'})"
                     ) from None
             else:
-                cluster = stack.enter_context(
-                    LocalCluster(
-                        n_workers=n_workers or os.cpu_count() or 1,
-                        threads_per_worker=1,
-                        processes=True,
-                        dashboard_address=":0",  # any free port: never clash with a running one
+                from ._interrupt import shielded
+
+                with shielded():  # the workers inherit SIGINT blocked: Ctrl-C is the driver's
+                    cluster = stack.enter_context(
+                        LocalCluster(
+                            n_workers=n_workers or os.cpu_count() or 1,
+                            threads_per_worker=1,
+                            processes=True,
+                            dashboard_address=":0",  # any free port: never clash with a running one
+                        )
                     )
-                )
                 client = stack.enter_context(Client(cluster))
         payload = dict(defn)
         where: dict[str, tuple[int, int, int]] = {}

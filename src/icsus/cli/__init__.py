@@ -9,6 +9,7 @@ import sys
 import warnings
 from collections.abc import Callable
 
+from .. import _interrupt
 from ..errors import IcsusError, MissingExtraError, SimulationError
 
 __all__ = ["main", "build_parser", "run_reporting"]
@@ -70,15 +71,25 @@ def _quiet_numerics():
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    argv = sys.argv[1:] if argv is None else list(argv)
-    args = parser.parse_args(argv)
-    args.argv = argv  # the command line, for the provenance of what it writes
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return 2
-    label = getattr(args, "command_label", f"icsus {args.command}")  # a parser built elsewhere
-    return run_reporting(label, lambda: args.func(args))
+    """The ``icsus`` program: parse ``argv`` (default ``sys.argv[1:]``) and run the command.
+
+    The Ctrl-C policy (:mod:`icsus._interrupt`) is the first thing installed: a Ctrl-C while
+    the parser loads the commands, while a command runs or while it cleans up is one line
+    "icsus: interrupted" and exit status 130.
+    """
+    with _interrupt.policy():
+        try:
+            parser = build_parser()
+        except KeyboardInterrupt:
+            return _interrupt.report()
+        argv = sys.argv[1:] if argv is None else list(argv)
+        args = parser.parse_args(argv)
+        args.argv = argv  # the command line, for the provenance of what it writes
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return 2
+        label = getattr(args, "command_label", f"icsus {args.command}")  # a parser built elsewhere
+        return run_reporting(label, lambda: args.func(args))
 
 
 def run_reporting(label: str, call: Callable[[], int | None]) -> int:
@@ -88,23 +99,43 @@ def run_reporting(label: str, call: Callable[[], int | None]) -> int:
     failure one line and 1, Ctrl-C 130; numeric warnings never precede the line.
     """
     try:
+        return _run_reporting(label, call)
+    except SystemExit:  # a command's own exit (it printed its line)
+        raise
+    except BaseException:
+        if _interrupt.interrupted():  # a Ctrl-C a library turned into another error
+            return _interrupt.report()
+        raise
+
+
+def _run_reporting(label: str, call: Callable[[], int | None]) -> int:
+    try:
         with warnings.catch_warnings(), _quiet_numerics():
             # the contract is one line on stderr: numeric warnings (overflow in a hostile
             # value) never precede it; results are checked for finiteness where they are made
             warnings.simplefilter("ignore", RuntimeWarning)
-            return int(call() or 0)
-    except MissingExtraError as exc:  # already says which command needs what
-        print(str(exc).splitlines()[0], file=sys.stderr)
-        return 2
-    except IcsusError as exc:
-        print(f"{label}: error: {exc}".splitlines()[0], file=sys.stderr)
-        return 2
-    except SimulationError as exc:
-        print(f"{label}: computation failed: {exc}".splitlines()[0], file=sys.stderr)
-        return 1
+            status = int(call() or 0)
+    except KeyboardInterrupt:
+        return _interrupt.report()
+    except (IcsusError, SimulationError):
+        if _interrupt.interrupted():  # e.g. an integration CasADi reports as failed
+            return _interrupt.report()
+        return _report_error(label, sys.exc_info()[1])
     except BrokenPipeError:  # e.g. `icsus verify | head`
         sys.stderr.close()
         return 0
-    except KeyboardInterrupt:
-        print("icsus: interrupted", file=sys.stderr)
-        return 130
+    if _interrupt.interrupted():  # a Ctrl-C swallowed on the way (a result is not trusted)
+        return _interrupt.report()
+    return status
+
+
+def _report_error(label: str, exc: BaseException | None) -> int:
+    """The one line of a user error (exit 2) or a computation failure (exit 1)."""
+    if isinstance(exc, MissingExtraError):  # already says which command needs what
+        line, status = str(exc), 2
+    elif isinstance(exc, IcsusError):
+        line, status = f"{label}: error: {exc}", 2
+    else:
+        line, status = f"{label}: computation failed: {exc}", 1
+    print((line.splitlines() or [line])[0], file=sys.stderr)
+    return status

@@ -101,12 +101,16 @@ def run(args: argparse.Namespace, model: Any, params: Any, maneuver: Any, varies
             progress=progress,
         )
     except KeyboardInterrupt:
-        print(
-            f"icsus sweep: interrupted; finished chunks are in {args.store}: "
-            "run the same command again to resume",
-            file=sys.stderr,
-        )
-        raise SystemExit(130) from None
+        from .. import _interrupt
+
+        end = "\n" if shown else ""  # end the progress line before the message
+        shown.clear()
+        raise SystemExit(
+            _interrupt.report(
+                f"{end}icsus sweep: interrupted; finished chunks are in {args.store}: "
+                "run the same command again to resume"
+            )
+        ) from None
     finally:
         if shown:  # end the progress line before any other message
             print(file=sys.stderr)
