@@ -256,3 +256,10 @@ def test_optimizer_bounds_go_through_the_same_checks(tmp_path):
         )
         with pytest.raises(ParameterError, match=want):
             load_problem(problem)
+
+
+def test_sensitivity_defaults_leave_the_sprockets_of_a_shaft_set_out(capsys):
+    code, _, err = _cli(capsys, "sensitivity", "--model", "conventional", "--maneuver",
+                        "braking", "--duration", "0.3", "--samples", "31", "--metric",
+                        "min_R1", "--json")  # fmt: skip
+    assert code == 0, err

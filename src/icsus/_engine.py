@@ -14,7 +14,14 @@ from .errors import ManeuverError, ParameterError
 from .limits import MIN_DURATION
 from .metrics import SIGNALS, WK_SIGNAL, discard_index, wk_realization
 from .model import Model
-from .params import check_drive_use, check_values, depends_on, is_shaft_set, variants
+from .params import (
+    SPROCKET_NAMES,
+    check_drive_use,
+    check_values,
+    depends_on,
+    is_shaft_set,
+    variants,
+)
 from .statics import start_state
 
 __all__ = [
@@ -411,9 +418,14 @@ def variant_vectors(
 ROAD_FIXED: tuple[str, ...] = ("L1", "L2")
 
 
-def default_names(model: Model, man: Maneuver) -> list[str]:
-    """Default names to differentiate: all free names but ``g`` (and L1, L2 on road runs)."""
+def default_names(
+    model: Model, man: Maneuver, base: Mapping[str, float] | None = None
+) -> list[str]:
+    """Default names to differentiate: all free names but ``g`` (and L1, L2 on road runs; and
+    the sprocket geometry when ``base`` has the shaft drive, which does not use it)."""
     skip = {"g", *(ROAD_FIXED if man.is_road else ())}
+    if base is not None and is_shaft_set(base):
+        skip |= set(SPROCKET_NAMES)
     return [n for n in free_names(model, man) if n not in skip]
 
 

@@ -140,7 +140,7 @@ def sensitivity(
             f"unknown sensitivity mode {mode!r}; choose one of: {', '.join(MODES)}"
         )
     if names is None:
-        names = default_names(model, maneuver)
+        names = default_names(model, maneuver, params)
     names = list(names)
     check_names(model, maneuver, names, params)
     p0, a0, z, p, a, zval = _point(model, maneuver, params, names)
