@@ -20,7 +20,6 @@ from pathlib import Path
 import casadi as ca
 
 from .errors import IcsusError, SimulationError
-from .io import atomic_write_text
 from .model import Model
 
 __all__ = [
@@ -226,8 +225,19 @@ string arrays, in `{stem}_names.h`.
 """
 
 
-def export_c(model: Model, out_dir: str | os.PathLike[str], *, force: bool = False) -> list[Path]:
+def export_c(
+    model: Model,
+    out_dir: str | os.PathLike[str],
+    *,
+    force: bool = False,
+    check: Sequence[str] | None = None,
+    label: str = "export folder",
+) -> list[Path]:
     """Write ``model`` as self-contained C: ``<stem>.c``, ``<stem>.h``, ``<stem>_names.h``, README.
+
+    The files go through the one output layer (:func:`icsus.io.plan_output`): they are written
+    into a staging folder next to ``out_dir`` and swapped in whole, so a full disk, an
+    interruption or a failed compile check leaves ``out_dir`` as it was (no half-written export).
 
     Parameters
     ----------
@@ -239,33 +249,50 @@ def export_c(model: Model, out_dir: str | os.PathLike[str], *, force: bool = Fal
     force : bool
         Write into a folder that exists and is not empty (files of the same names are replaced,
         others left alone).
+    check : sequence of str, optional
+        A C compiler command: the staged ``<stem>.c`` is compiled with it before anything is
+        swapped in (a :class:`CompileError` then writes nothing).
+    label : str
+        How ``out_dir`` is named in messages (the CLI's ``--out``).
 
     Returns
     -------
     list of Path
-        The files written.
+        The files written, as ``out_dir`` joined with each name.
 
     Raises
     ------
     ExportError
-        ``out_dir`` is a file, or exists and is not empty without ``force``.
+        ``out_dir`` exists and is not empty without ``force``.
+    icsus.errors.OutputError
+        ``out_dir`` cannot be written (a file, a FIFO, an unwritable or full file system...).
     """
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise ExportError(f"export folder {out} exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise ExportError(
-            f"export folder {out} exists and is not empty; use --force to write into it"
-        )
+    from .io import plan_output
+
     stem = c_stem(model)
+    names = (f"{stem}.c", f"{stem}.h", f"{stem}_names.h", "README.md")
+    out = plan_output(out_dir, names, label=label, command="icsus export c", folder=True)
+    target = out.target
+    try:
+        busy = target.is_dir() and any(target.iterdir())
+    except OSError as err:
+        from .errors import OutputError
+
+        raise OutputError(f"{label} {os.fspath(out_dir)}: cannot list ({err.strerror})") from None
+    if busy and not force:
+        raise ExportError(
+            f"{label} {os.fspath(out_dir)} exists and is not empty; use --force to write into it"
+        )
     texts = c_sources(model)
     texts[f"{stem}_names.h"] = _names_header(model, stem)
     texts["README.md"] = _readme(model, stem)
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name in sorted(texts):
-        written.append(atomic_write_text(out / name, texts[name]))
-    return [Path(p) for p in written]
+    with out.staging() as folder:
+        for name in names:
+            (folder / name).write_text(texts[name], encoding="utf-8")
+        if check is not None:
+            with tempfile.TemporaryDirectory() as tmp:
+                compile_shared(folder / f"{stem}.c", Path(tmp) / f"{stem}.so", check)
+    return [Path(out_dir) / n for n in sorted(names)]
 
 
 def c_sources(model: Model) -> dict[str, str]:

@@ -76,6 +76,12 @@ def _check_ancestor(target: Path, label: str, shown: str) -> None:
         raise OutputError(f"{label} {shown}: {anc} is not a folder")
     if not os.access(anc, os.W_OK | os.X_OK):
         raise OutputError(f"{label} {shown}: {anc} is not writable")
+    try:  # the permission bits do not tell (root, /proc, a read-only mount): try it
+        fd, probe = tempfile.mkstemp(prefix=".icsus-probe-", dir=anc)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as err:
+        raise OutputError(f"{label} {shown}: {anc} is not writable ({err.strerror})") from None
 
 
 def safe_file_target(path: str | os.PathLike[str], label: str = "--out") -> Path:
@@ -99,6 +105,11 @@ def safe_file_target(path: str | os.PathLike[str], label: str = "--out") -> Path
         raise OutputError(f"{label} {shown} is {_kind(st)}; only a regular file is ever replaced")
     _check_ancestor(real, label, shown)
     return real
+
+
+def _short(name: str) -> str:
+    """A file name cut to fit a temporary name next to it (names are limited to 255 bytes)."""
+    return name.encode("utf-8", "surrogateescape")[:80].decode("utf-8", "ignore")
 
 
 def _os_error(label: str, shown: str, err: OSError) -> OutputError:
@@ -138,7 +149,12 @@ def atomic_path(final: str | os.PathLike[str]) -> Iterator[Path]:
     """
     final = safe_file_target(final, "output file")
     folder = final.parent if str(final.parent) else Path(".")
-    fd, name = tempfile.mkstemp(prefix=f".{final.name}.", suffix=f".tmp{final.suffix}", dir=folder)
+    try:
+        fd, name = tempfile.mkstemp(
+            prefix=f".{_short(final.stem)}.", suffix=f".tmp{final.suffix[:16]}", dir=folder
+        )
+    except OSError as err:
+        raise _os_error("output file", os.fspath(final), err) from None
     os.close(fd)
     tmp = Path(name)
     tmp.unlink()  # writers such as zarr or some netCDF back ends refuse an existing file
@@ -239,10 +255,8 @@ class Output:
         parent = base.parent if self.is_folder else base
         try:
             parent.mkdir(parents=True, exist_ok=True)
-            tmp = (
-                parent
-                / f".{base.name if self.is_folder else self.target.name}.{uuid.uuid4().hex[:12]}.tmp"
-            )
+            name = base.name if self.is_folder else self.target.name
+            tmp = parent / f".{_short(name)}.{uuid.uuid4().hex[:12]}.tmp"
             tmp.mkdir()
         except OSError as err:
             raise _os_error(self.label, self.spec, err) from None
@@ -270,7 +284,7 @@ class Output:
             stat.S_ISREG(os.lstat(final / n).st_mode) for n in held
         )
         if ours:  # a previous run's output only: swap the folder in whole
-            old = final.parent / f".{final.name}.{uuid.uuid4().hex[:12]}.old"
+            old = final.parent / f".{_short(final.name)}.{uuid.uuid4().hex[:12]}.old"
             os.rename(final, old)
             os.rename(tmp, final)
             shutil.rmtree(old, ignore_errors=True)
@@ -288,6 +302,7 @@ def plan_output(
     label: str = "--out",
     store: str | os.PathLike[str] | None = None,
     command: str = "this command",
+    folder: bool = False,
 ) -> Output | None:
     """Check ``--out`` before anything is computed and decide what it means.
 
@@ -304,6 +319,8 @@ def plan_output(
         A ``--store`` that must neither equal nor contain the output, nor lie inside it.
     command : str
         The command, for the message that a multi-file command needs a folder.
+    folder : bool
+        ``spec`` is always a folder (``export c``, ``examples copy``), whatever its suffix.
 
     Returns
     -------
@@ -319,14 +336,22 @@ def plan_output(
         return None
     spec = os.fspath(spec)
     names = tuple(names)
+    try:
+        return _plan(spec, names, label, store, command, folder)
+    except OSError as err:  # a name too long, a path the file system refuses to look at
+        why = err.strerror or type(err).__name__
+        raise OutputError(f"{label} {spec[:200]}: cannot use this path ({why})") from None
+
+
+def _plan(spec, names, label, store, command, folder) -> Output:
     if not spec.strip():
         raise OutputError(f"{label} is empty")
     if "\0" in spec:
         raise OutputError(f"{label} {spec!r} contains a NUL byte")
-    slash = spec.endswith(("/", os.sep))
+    slash = folder or spec.endswith(("/", os.sep))
     suffix = Path(spec).suffix.lower()
-    suffixes = {Path(n).suffix for n in names}
-    if len(names) == 1 and not slash and suffix == Path(names[0]).suffix:
+    suffixes = {Path(n).suffix.lower() for n in names}
+    if len(names) == 1 and not slash and suffix == Path(names[0]).suffix.lower():
         target = safe_file_target(spec, label)
         is_folder = False
     else:
@@ -334,6 +359,14 @@ def plan_output(
             raise OutputError(
                 f"{label} {spec}: {command} writes several files ({', '.join(names)}); "
                 "give a folder"
+            )
+        if not slash and suffix in FILE_SUFFIXES and suffix not in suffixes:
+            # o.json for a command that writes model.xml: a folder named like a file of another
+            # format would surprise everyone; say what the command writes instead
+            what = f"a *{Path(names[0]).suffix} file or a folder" if len(names) == 1 else "a folder"
+            raise OutputError(
+                f"{label} {spec}: {command} writes {', '.join(names)}, not a {suffix} file; "
+                f"give {what}"
             )
         target = _resolve(Path(spec), label)
         if os.path.lexists(target) and not target.is_dir():

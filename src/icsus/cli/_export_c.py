@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import tempfile
-from pathlib import Path
 
 from .common import EXIT_STATUS, HelpFormatter, add_model_options, emit_json
 
@@ -37,11 +35,11 @@ def register(targets: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..compiled import c_stem, compile_shared, compiler, export_c
+    from ..compiled import compiler, export_c
     from ..model import model
 
     m = model(args.model, kinematics=args.kinematics, wheels=args.wheels)
-    files = export_c(m, args.out, force=args.force)
+    cc = None
     checked = "not compiled (--no-compile)"
     if not args.no_compile:
         cc = compiler()
@@ -52,10 +50,9 @@ def run(args: argparse.Namespace) -> int:
             )
             checked = "not compiled (no compiler)"
         else:
-            with tempfile.TemporaryDirectory() as tmp:
-                stem = c_stem(m)
-                compile_shared(Path(args.out) / f"{stem}.c", Path(tmp) / f"{stem}.so", cc)
             checked = f"compiles with {' '.join(cc)}"
+    # staged, compile-checked, then swapped in whole (icsus.io): a failure writes nothing
+    files = export_c(m, args.out, force=args.force, check=cc, label="--out")
     if args.quiet:
         return 0
     if args.json:

@@ -67,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
                 "kinematics": model.kinematics,
                 "wheels": model.wheels,
                 "params": args.params,
-                "out": args.out,
+                "out": out.paths()[0] if out is not None else None,
                 "joints": list(doc.joints),
                 "actuators": list(mjcf.ACTUATORS),
                 "preloads_N": doc.preloads,
@@ -77,8 +77,8 @@ def run(args: argparse.Namespace) -> int:
                 **({} if args.out else {"xml": doc.xml}),
             }
         )
-    elif args.out:
-        print(f"wrote {args.out}: MJCF of {model.name} (exact kinematics, rigid wheels)")
+    elif out is not None:
+        print(f"wrote {out.paths()[0]}: MJCF of {model.name} (exact kinematics, rigid wheels)")
         print(f"  {checked}")
     else:
         print(doc.xml, end="")

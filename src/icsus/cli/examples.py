@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 from importlib import resources
 from pathlib import Path
 
@@ -79,19 +78,21 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _copy(dest: Path, args: argparse.Namespace) -> int:
-    from ..io import atomic_write_text
+    from ..io import plan_output
 
-    if dest.exists() and not dest.is_dir():
-        raise IcsusError(f"examples copy: {dest} exists and is not a folder")
-    if dest.is_dir() and any(dest.iterdir()) and not args.force:
-        raise IcsusError(f"examples copy: {dest} is not empty; choose a new folder or add --force")
-    try:
-        os.makedirs(dest, exist_ok=True)
-    except OSError as err:
-        raise IcsusError(f"examples copy: cannot create {dest} ({err.strerror})") from None
     files = example_files()
-    for name, text in files.items():
-        atomic_write_text(dest / name, text)
+    label = "--out" if args.out else "examples copy"
+    # the one output layer: checked first, staged, swapped in whole (a full disk writes nothing)
+    out = plan_output(dest, tuple(files), label=label, command="icsus examples copy", folder=True)
+    try:
+        busy = out.target.is_dir() and any(out.target.iterdir())
+    except OSError as err:
+        raise IcsusError(f"{label} {dest}: cannot list ({err.strerror})") from None
+    if busy and not args.force:
+        raise IcsusError(f"{label} {dest} is not empty; choose a new folder or add --force")
+    with out.staging() as folder:
+        for name, text in files.items():
+            (folder / name).write_text(text, encoding="utf-8")
     if args.json:
         emit_json({"copied": [str(dest / n) for n in files]})
     elif not args.quiet:

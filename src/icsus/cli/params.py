@@ -14,7 +14,6 @@ from .common import (
     add_output_options,
     add_set_option,
     emit_json,
-    write_text_atomic,
 )
 
 __all__ = ["register"]
@@ -102,7 +101,11 @@ def _write_params(path: str, ps, origin: str, argv: list[str], force: bool) -> N
         raise IcsusError(f"{path} is a folder; give the parameter file to write, e.g. my_bike.toml")
     if not path.lower().endswith((".toml", ".json")):
         raise IcsusError(f"{path}: a parameter file ends in .toml or .json")
-    if os.path.exists(path) and not force:
+    from ..io import plan_output
+
+    # the one output layer: a FIFO, device or folder is refused before anything is opened
+    out = plan_output(path, (os.path.basename(path),), label="parameter file")
+    if os.path.lexists(path) and not force:
         raise IcsusError(f"{path} exists; add --force to replace it")
     if path.lower().endswith(".json"):
         from ..params import SPROCKET_NAMES
@@ -115,7 +118,8 @@ def _write_params(path: str, ps, origin: str, argv: list[str], force: bool) -> N
         text = dumps_json({"drive": ps.drive, **values, "sources": sources})
     else:
         text = template(ps, origin, shlex.join(["icsus", *argv]))
-    write_text_atomic(path, text)
+    with out.staging() as folder:
+        (folder / out.names[0]).write_text(text, encoding="utf-8")
 
 
 def run_new(args: argparse.Namespace) -> int:
