@@ -263,3 +263,15 @@ def test_sensitivity_defaults_leave_the_sprockets_of_a_shaft_set_out(capsys):
                         "braking", "--duration", "0.3", "--samples", "31", "--metric",
                         "min_R1", "--json")  # fmt: skip
     assert code == 0, err
+
+
+def test_sweep_unknown_method_fails_before_the_progress_bar(capsys):
+    """sweep --method bogus drew the progress bar before the error."""
+    code, _, err = _cli(capsys, "sweep", "--model", "conventional", "--maneuver", "braking",
+                        "--vary", "k1=1e5:2e5:3", "--metric", "min_R1", "--method", "bogus",
+                        "--out", "never.nc")  # fmt: skip
+    assert code == 2
+    assert err == (
+        "icsus sweep: error: --method 'bogus' is unknown; choose one of: auto, discrete, "
+        "integrate, compiled\n"
+    )

@@ -60,10 +60,15 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from .._engine import check_model, check_names
+    from ..errors import ParameterError
     from ..metrics import check_metrics
-    from ..sweep import METRICS, parse_vary, save_dataset, sweep
+    from ..sweep import METHODS, METRICS, parse_vary, save_dataset, sweep
 
     out = plan_out(args, "sweep.nc")
+    if args.method not in METHODS:  # before anything is computed or the progress bar drawn
+        raise ParameterError(
+            f"--method {args.method!r:.60} is unknown; choose one of: {', '.join(METHODS)}"
+        )
     varies = [parse_vary(v) for v in args.vary]
     check_metrics(args.metric)
     total = 1
