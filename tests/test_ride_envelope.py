@@ -234,6 +234,10 @@ def test_time_method_is_the_exact_harmonic_response_and_unbiased():
         x = np.array(rms[k])
         se = x.std(ddof=1) / math.sqrt(x.size)
         assert abs(x.mean() - spec.rms[k]) <= 2.5 * se, (k, x.mean(), spec.rms[k], se)
+        # the method's bias (its phase average against the integral) is below the standard error
+        # of even a 12-seed mean, whose scatter the last review read as a bias
+        se12 = x[:12].std(ddof=1) / math.sqrt(12)
+        assert abs(expected[k] - spec.rms[k]) <= 0.01 * se12, k
     # the planted fault is caught: a start transient kept (discard 0) biases the first seconds
     first = R.ride_time(m, ps, "C", 20.0, seeds=(3,), duration=12.0, discard=0.0)
     kept = R.ride_time(m, ps, "C", 20.0, seeds=(3,), duration=12.0, discard=5.0)
