@@ -298,7 +298,8 @@ def test_time_method_agrees_with_spectral_within_statistical_error(wheels):
     assert tim.vdv_seat > 0
     # the test can fail: a wrong seat point in the time runs is far outside the tolerance
     off = ride_time(m, ps.with_values(x_seat=-0.6), "C", 20.0, seeds=(0, 1), duration=12.0)
-    assert abs(off.rms["seat_accel"] - spec.rms["seat_accel"]) > 0.05 * spec.rms["seat_accel"]
+    k = "seat_wk_accel"  # converged on both wheel models
+    assert abs(off.rms[k] - spec.rms[k]) > 0.05 * spec.rms[k]
 
 
 def test_carpet_points_are_single_ride_runs(tmp_path):
