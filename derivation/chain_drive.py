@@ -10,16 +10,20 @@ from the geometry alone:
   contact, ``rho2`` below the axle);
 * the moment balance of the rear swingarm with its wheel about the pivot, now with the chain pull
   acting along the chain line, solved for the wheel load ``R2`` as in :mod:`derivation.free_bodies`;
-* the anti-squat ratio: the share of the steady load transfer ``Ft2*H/(L1+L2)`` that the drive
-  forces' moment about the pivot carries without changing the spring force.
+* the anti-squat ratio: the share of the steady load transfer ``Ft2*Hg/(L1+L2)`` that the drive
+  forces' moment about the pivot carries without changing the spring force. ``Hg`` is the whole
+  machine's centre-of-mass height, ``(m H + m1 rho1 + m2 rho2)/(m + m1 + m2)`` with the unsprung
+  masses at their axles, as the textbooks take it (:data:`CITATION`) and as the tyred models'
+  steady load transfer is (:func:`derivation.tyred.longitudinal_inertia`).
 
 The anti-squat ratio is checked in ``tests/test_chain_drive.py`` against the closed-form squat
 ratio tan(tau)/tan(sigma) of the graphical construction (:data:`CITATION`): the squat line runs
 from the rear contact through the intersection of the chain line with the swingarm line (pivot to
-axle), tan(sigma) = H/(L1+L2).
+axle), tan(sigma) = Hg/(L1+L2).
 
-Every corrected generated model uses this stage (:func:`free_bodies_with_chain` for the linear
-models at the reference geometry, :func:`pull` at the current configuration for the exact ones).
+Every corrected generated model uses this stage through the chain drive component
+(:data:`derivation.components.DRIVES`): :func:`pull` at the reference geometry for the linear
+models, at the current configuration for the exact ones.
 The shaft drive of :mod:`derivation.free_bodies` (the thesis's assumption) is its zero case: with
 the engine sprocket a point at the pivot (xs2 = zs2 = rs1 = 0) the upper run is the tangent from
 the rear sprocket through the pivot and exerts no moment about it.
@@ -27,11 +31,13 @@ the rear sprocket through the pivot and exerts no moment about it.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, replace
 
 import sympy as sp
 
 from . import balances, free_bodies
+from .algebra import linear_root
 from .symbols import S
 
 __all__ = [
@@ -41,7 +47,6 @@ __all__ = [
     "upper_run",
     "tension",
     "pull",
-    "free_bodies_with_chain",
     "derive",
     "anti_squat",
     "anti_dive",
@@ -51,14 +56,6 @@ __all__ = [
 
 def _cross(a: tuple[sp.Expr, sp.Expr], b: tuple[sp.Expr, sp.Expr]) -> sp.Expr:
     return a[0] * b[1] - a[1] * b[0]
-
-
-def _solve_linear(expr: sp.Expr, x: sp.Symbol) -> sp.Expr:
-    """The root of ``expr`` = 0, which is linear in ``x`` (sympy.solve is slow on the radicals)."""
-    a = sp.diff(expr, x)
-    if sp.diff(a, x) != 0:
-        raise ValueError(f"expression is not linear in {x}")
-    return -expr.subs(x, 0) / a
 
 
 Point = tuple[sp.Expr, sp.Expr]
@@ -127,7 +124,7 @@ def tension(run: dict[str, Point], contact: Point | None = None) -> sp.Expr:
     wheel = _cross((cx - bx, cy - by), (S.Ft2, 0)) + _cross(
         (qx - bx, qy - by), (S.Tc * ux, S.Tc * uy)
     )
-    return _at(run, _solve_linear(sp.trigsimp(wheel), S.Tc))
+    return _at(run, linear_root(sp.trigsimp(wheel), S.Tc))
 
 
 @dataclass(frozen=True)
@@ -155,7 +152,18 @@ _PLACEHOLDERS = tuple(sp.Symbol(f"chain_{n}", real=True) for n in ("bx", "by", "
 def pull(
     axle: Point | None = None, engine: Point | None = None, contact: Point | None = None
 ) -> Pull:
-    """The chain pull on the rear arm + wheel for the sprocket positions (see :func:`upper_run`)."""
+    """The chain pull on the rear arm + wheel for the sprocket positions (see :func:`upper_run`);
+    computed once per process and positions (a pure function of them)."""
+    pl = _pull(
+        None if axle is None else tuple(axle),
+        None if engine is None else tuple(engine),
+        None if contact is None else tuple(contact),
+    )
+    return replace(pl, loads=list(pl.loads), values=dict(pl.values), run=dict(pl.run))
+
+
+@functools.cache
+def _pull(axle: Point | None, engine: Point | None, contact: Point | None) -> Pull:
     run = upper_run(axle, engine)
     tc = tension(run, contact)
     bx, by, fx, fy, M = _PLACEHOLDERS
@@ -182,18 +190,6 @@ def pull(
     )
 
 
-def free_bodies_with_chain(
-    layout: free_bodies.Layout, extra: dict[str, list[free_bodies.Load]] | None = None
-) -> free_bodies.FreeBodies:
-    """Stage 2 with the chain drive: :func:`derivation.free_bodies.derive` with the chain pull of
-    :func:`pull` (reference geometry) on the rear arm and its wheel, ``extra`` loads besides."""
-    pl = pull()
-    loads = dict(extra or {})
-    loads["rear"] = [*loads.get("rear", []), *pl.loads]
-    fb = free_bodies.derive(layout, loads)
-    return replace(fb, R2=fb.R2.subs(pl.values))
-
-
 @dataclass(frozen=True)
 class ChainDrive:
     """The rear swingarm with a chain drive, solved."""
@@ -217,11 +213,18 @@ def derive() -> ChainDrive:
 
 
 def _load_transfer(wheel: sp.Symbol, force: sp.Symbol) -> sp.Expr:
-    """d(wheel load)/d(force) in steady motion (no heave or pitch acceleration), from the whole
-    body with only ``force`` of the drive and brake forces acting."""
-    wb = balances.derive()
+    """d(wheel load)/d(force) in steady motion (no heave or pitch acceleration) of the whole
+    machine with only ``force`` of the drive and brake forces acting: the sprung mass and the
+    unsprung masses, whose d'Alembert forces act at their axles (the tyred models' balance), so
+    the transfer is ``force*Hg/(L1+L2)`` with ``Hg`` the whole machine's centre-of-mass height."""
+    from . import tyred  # tyred builds on this module
+
+    inertia = tyred.longitudinal_inertia()
+    wb = balances.derive(inertia.body_loads)
     others = {f: 0 for f in (S.Ft2, S.Fb1, S.Fb2) if f != force}
+    acc = {S.xddot: inertia.acceleration.subs(others)}
     steady = {S.yddot: 0, S.thetaddot: 0, **others}
+    wb = type(wb)(*(sp.Eq(e.lhs, e.rhs.subs(acc)) for e in (wb.heave, wb.surge, wb.pitch)))
     sol = sp.solve(
         [(wb.heave.rhs - wb.heave.lhs).subs(steady), (wb.pitch.rhs - wb.pitch.lhs).subs(steady)],
         [S.R1, S.R2],
@@ -234,8 +237,9 @@ def _ratio(wheel_load: sp.Expr) -> sp.Expr:
     """Anti-squat ratio of a solved rear wheel load R2(F2, Ft2): the drive's share of the transfer.
 
     At fixed spring force F2, traction raises R2 by dR2/dFt2 through the drive forces' moment about
-    the pivot; the steady load transfer raises it by Ft2*H/(L1+L2). Their ratio is the share of
-    the transfer that needs no change of the spring force (1 = no squat, > 1 the rear extends).
+    the pivot; the steady load transfer of the whole machine raises it by Ft2*Hg/(L1+L2). Their
+    ratio is the share of the transfer that needs no change of the spring force (1 = no squat,
+    > 1 the rear extends): tan(tau)/tan(sigma) of the squat-line construction.
     """
     return sp.diff(wheel_load, S.Ft2) / _load_transfer(S.R2, S.Ft2)
 
@@ -247,7 +251,7 @@ def anti_squat() -> sp.Expr:
 
 def anti_dive() -> sp.Expr:
     """Anti-dive ratio of the front arm under the front brake: the share of the steady load
-    transfer ``Fb1*H/(L1+L2)`` onto the front wheel that the brake force's moment about the pivot
+    transfer ``Fb1*Hg/(L1+L2)`` of the whole machine onto the front wheel that the brake force's moment about the pivot
     carries at fixed spring force (the caliper on the arm; 1 = no dive)."""
     front = free_bodies.swingarm_balances()["front"].wheel_load
     return sp.simplify(sp.diff(front, S.Fb1) / _load_transfer(S.R1, S.Fb1))

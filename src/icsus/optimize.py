@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from collections.abc import Mapping
@@ -10,12 +11,13 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ._engine import Maneuver, check_names, maneuver, split_values, start_inputs
-from ._engine import trajectory_function as _trajectory_function
 from .errors import ManeuverError, ParameterError, SimulationError
+from .maneuvers import Maneuver, maneuver
 from .metrics import METRICS, SIGNALS
 from .model import Model
-from .params import check_values, derived_names, rederive, variants
+from .params import check_sprockets, check_values, derived_names, rederive, variants
+from .trajectory import batch, check_names, split_values, start_inputs
+from .trajectory import trajectory_function as _trajectory_function
 
 __all__ = [
     "DesignVariable",
@@ -212,34 +214,8 @@ def load_problem(path: str | os.PathLike[str]) -> Problem:
         ps = load_params(
             os.path.join(os.path.dirname(label), src), overrides=overrides, drive=drive
         )
-    mans = []
-    grid_keys = ("duration", "n_samples", "ramp_s")
-    for t in data.get("maneuver", []):
-        # the time grid, then the manoeuvre's settings (those of --setting): one vocabulary
-        settings = {k: v for k, v in t.items() if k != "name" and k not in grid_keys}
-        try:
-            mans.append(
-                maneuver(
-                    t.get("name", "?"),
-                    **{k: t[k] for k in grid_keys if k in t},
-                    settings=settings,
-                )
-            )
-        except ManeuverError as exc:
-            raise ManeuverError(f"{label}: [[maneuver]] {exc}") from None
-    if not mans:
-        raise ParameterError(f"{label}: give at least one [[maneuver]]")
-    design = []
-    for t in data.get("design", []):
-        extra = sorted(set(t) - {"name", "lo", "hi", "start"})
-        if extra or "name" not in t:
-            raise ParameterError(
-                f"{label}: each [[design]] needs name, lo, hi (and optional start)"
-            )
-        n = t["name"]
-        lo, hi = _float(t.get("lo"), f"{n}.lo"), _float(t.get("hi"), f"{n}.hi")
-        start = _float(t["start"], f"{n}.start") if "start" in t else None
-        design.append(DesignVariable(n, lo, hi, start))
+    mans = _problem_maneuvers(data, label)
+    design = _problem_design(data, label)
     c = data.get("constraints", {})
     extra = sorted(set(c) - {"heave_band_hz", "min_wheel_load", "travel_limit"})
     if extra:
@@ -264,6 +240,44 @@ def load_problem(path: str | os.PathLike[str]) -> Problem:
             name=data.get("name", os.path.basename(label)),
         )
     )
+
+
+def _problem_maneuvers(data: dict, label: str) -> list[Maneuver]:
+    """The ``[[maneuver]]`` tables of a problem file: the time grid, then the manoeuvre's
+    settings (those of ``--setting``): one vocabulary."""
+    mans = []
+    grid_keys = ("duration", "n_samples", "ramp_s")
+    for t in data.get("maneuver", []):
+        settings = {k: v for k, v in t.items() if k != "name" and k not in grid_keys}
+        try:
+            mans.append(
+                maneuver(
+                    t.get("name", "?"),
+                    **{k: t[k] for k in grid_keys if k in t},
+                    settings=settings,
+                )
+            )
+        except ManeuverError as exc:
+            raise ManeuverError(f"{label}: [[maneuver]] {exc}") from None
+    if not mans:
+        raise ParameterError(f"{label}: give at least one [[maneuver]]")
+    return mans
+
+
+def _problem_design(data: dict, label: str) -> list[DesignVariable]:
+    """The ``[[design]]`` tables of a problem file."""
+    design = []
+    for t in data.get("design", []):
+        extra = sorted(set(t) - {"name", "lo", "hi", "start"})
+        if extra or "name" not in t:
+            raise ParameterError(
+                f"{label}: each [[design]] needs name, lo, hi (and optional start)"
+            )
+        n = t["name"]
+        lo, hi = _float(t.get("lo"), f"{n}.lo"), _float(t.get("hi"), f"{n}.hi")
+        start = _float(t["start"], f"{n}.start") if "start" in t else None
+        design.append(DesignVariable(n, lo, hi, start))
+    return design
 
 
 # key of a problem file -> (type, type of the list items or None)
@@ -292,6 +306,7 @@ def _validated(pb: Problem) -> Problem:
         raise ParameterError("give at least one design variable")
     if not pb.maneuvers:
         raise ParameterError("give at least one manoeuvre")
+    pb = dataclasses.replace(pb, maneuvers=[batch(man) for man in pb.maneuvers])
     for man in pb.maneuvers:
         check_names(pb.model, man, [d.name for d in pb.design], pb.params)
     for d in pb.design:
@@ -300,6 +315,8 @@ def _validated(pb: Problem) -> Problem:
                 f"design variable {d.name!r} is not a parameter of model {pb.model.name!r}"
             )
         check_values(d.name, [d.lo, d.hi], f"design variable {d.name} bounds")
+        for bound in (d.lo, d.hi):  # the sprockets at each bound (the radii: the worst case)
+            check_sprockets({**pb.params, d.name: bound}, f"design variable {d.name} bounds")
         if not d.hi > d.lo:
             raise ParameterError(f"design variable {d.name}: need lo < hi, not {d.lo}:{d.hi}")
         if d.start is not None and not d.lo <= d.start <= d.hi:

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ParameterError
+from .formula import Formula, parse_formula
 from .limits import read_text_file
 from .quantity import as_number as _number
 from .quantity import to_unit
@@ -45,6 +46,12 @@ __all__ = [
     "SHAFT_VALUES",
     "drive_of",
     "check_sprockets",
+    "DerivedNames",
+    "derivation_order",
+    "value_kinds",
+    "check_drive_use",
+    "check_model_use",
+    "is_shaft_set",
 ]
 
 #: Suffixes of parameter files: TOML, or JSON with the same keys (``"sources"`` an object).
@@ -130,6 +137,12 @@ _ROWS: tuple[tuple[str, ...], ...] = (
     ("zs2", "finite"),
     ("rs1", "nonnegative"),
     ("rs2", "positive"),
+    ("bump1", "nonnegative"),
+    ("droop1", "nonnegative"),
+    ("bump2", "nonnegative"),
+    ("droop2", "nonnegative"),
+    ("patch1", "nonnegative"),
+    ("patch2", "nonnegative"),
     ("Ft2", "finite", "input"),
     ("Fb1", "finite", "input"),
     ("Fb2", "finite", "input"),
@@ -172,7 +185,8 @@ _DEFAULTS: dict[str, tuple[tuple[str, ...], Any, str]] = {
 }
 # fmt: on
 
-_RESERVED_TABLES = ("sources", "steering")  # [steering]: icsus.steering reads it
+# [steering]: icsus.steering reads it; [derived]: formulas of derived values (icsus.formula)
+_RESERVED_TABLES = ("sources", "steering", "derived")
 
 #: The rear drive of a parameter set: the top-level key ``drive`` of a file, ``--drive``.
 DRIVES = ("chain", "shaft")
@@ -208,15 +222,86 @@ def check_sprockets(values: Mapping[str, Any], where: str = "") -> None:
         return
     v = {n: np.atleast_1d(np.asarray(values[n], dtype=float)) for n in names}
     dist = np.hypot(v["xs2"] + v["r2"], v["zs2"] + v["h2"] - v["rho2"])
-    gap, dist = np.broadcast_arrays(np.abs(v["rs2"] - v["rs1"]), dist)
-    bad = np.flatnonzero(gap >= dist)
+    # two real sprockets are disjoint circles: rs1 + rs2 below the distance of their centres
+    # (intersecting circles, not only one inside the other, are no drive). The shaft drive's
+    # point sprocket (rs1 = 0) at the pivot is the zero case and passes.
+    reach, dist = np.broadcast_arrays(v["rs1"] + v["rs2"], dist)
+    bad = np.flatnonzero(~(reach < dist))
     if bad.size:
         i = bad[0]
         prefix = f"{where}: " if where else ""
         raise ParameterError(
-            f"{prefix}sprockets rs1, rs2 overlap: |rs2 - rs1| = {gap[i]:g} m is not less than "
+            f"{prefix}sprockets rs1, rs2 overlap: rs1 + rs2 = {reach[i]:g} m is not less than "
             f"the distance {dist[i]:g} m from the axle to the engine sprocket (xs2, zs2)"
         )
+
+
+def is_shaft_set(params: Mapping[str, Any]) -> bool:
+    """True when ``params`` has the shaft drive: its sprocket values are the shaft's zero case
+    (:data:`SHAFT_VALUES`, put there by the set's drive), or a plain mapping without provenance
+    whose engine sprocket is a point at the pivot (:func:`drive_of`)."""
+    sources = getattr(params, "sources", None)
+    if sources is not None and all(n in sources for n in SPROCKET_NAMES):
+        return all(sources[n] == _SHAFT_SOURCE for n in SPROCKET_NAMES)
+    return drive_of(params) == "shaft"
+
+
+def check_drive_use(drive: str, names: Iterable[str], where: str) -> None:
+    """Refuse sprocket geometry given to a shaft-drive set (``--set``, ``--vary``,
+    :meth:`ParameterSet.with_values`, an optimizer's design variable): the shaft drive takes
+    no sprocket, so the value would silently turn the shaft into a chain of a point sprocket.
+
+    Raises
+    ------
+    ParameterError
+        ``"{where} xs2: the shaft drive does not use the sprocket geometry ..."``.
+    """
+    if drive != "shaft":
+        return
+    given = [n for n in names if n in SPROCKET_NAMES]
+    if given:
+        raise ParameterError(
+            f"{where} {', '.join(given)}: the set has a shaft drive, which does not use the "
+            "sprocket geometry xs2, zs2, rs1, rs2 (use a chain set or --drive chain)"
+        )
+
+
+#: Names every model takes in effect: the manoeuvre inputs and the wheelbase L1, L2 (a road
+#: run's rear-wheel delay (L1 + L2)/v, also for the exact models, which have no L1, L2).
+_ALWAYS_USED = ("L1", "L2")
+
+
+def check_model_use(
+    title: str,
+    parameter_names: Iterable[str],
+    params: Mapping[str, Any],
+    names: Iterable[str],
+    where: str,
+    *,
+    inputs: bool = True,
+) -> None:
+    """Refuse a value for a parameter the model does not use (``--set``, ``--carpet``): it
+    would change nothing, and a result that silently ignores an input is wrong by omission.
+
+    A name is used when it is one of ``parameter_names`` (the model's), a manoeuvre input, the
+    wheelbase, or a name a derived model parameter of ``params`` is computed from
+    (:func:`depends_on`: ``alpha1`` of an exact model whose pivots are derived).
+
+    Raises
+    ------
+    ParameterError
+        ``"{where} k1: {title} does not use k1 (it would change nothing)"``.
+    """
+    parameter_names = list(parameter_names)
+    used = set(parameter_names) | set(_ALWAYS_USED)
+    if inputs:  # a manoeuvre's force magnitudes (not for an analysis without one, e.g. ride)
+        used |= {n for n, sp in PARAMETER_SPECS.items() if sp.kind == "input"}
+    for n in parameter_names:
+        used |= depends_on(n, params)
+    for n in names:
+        _spec(n, where)
+        if n not in used:
+            raise ParameterError(f"{where} {n}: {title} does not use {n} (it would change nothing)")
 
 
 def _check_drive(drive: Any, label: str) -> str:
@@ -340,13 +425,14 @@ def check_values(name: str, values: Any, where: str = "") -> None:
     fin = np.isfinite(arr)
     if not fin.all():
         raise ParameterError(f"{prefix}{name} = {arr[~fin][0]} is not a finite number")
-    if spec.check == "positive":  # a subnormal mass or stiffness: its reciprocal overflows
-        tiny = arr[(arr > 0.0) & (arr < sys.float_info.min)]
-        if tiny.size:
-            raise ParameterError(
-                f"{prefix}{name} = {tiny[0]:g} is subnormal (below {sys.float_info.min:.3g}): "
-                "not a usable physical value"
-            )
+    # a subnormal value of any parameter (a mass, a stiffness, a length, an angle): its
+    # reciprocal overflows and products with it lose every digit, so it is no usable value
+    tiny = arr[(arr != 0.0) & (np.abs(arr) < sys.float_info.min)]
+    if tiny.size:
+        raise ParameterError(
+            f"{prefix}{name} = {tiny[0]:g} is subnormal (below {sys.float_info.min:.3g}): "
+            "not a usable physical value"
+        )
     ok, rule = CHECKS[spec.check]
     bad = [v for v in arr.tolist() if not ok(v)]
     if bad:
@@ -362,6 +448,13 @@ class ParameterSet(Mapping[str, float]):
         Values by name; numbers are SI (angles in radians), strings carry units (``"12 deg"``).
     sources : Mapping[str, str], optional
         Provenance per name; a name without one gets ``"unspecified"``.
+    formulas : Mapping[str, Formula or str], optional
+        The derived values among ``values``: name -> the formula they were computed by (the
+        ``[derived]`` table of a file, :mod:`icsus.formula`). :meth:`with_values`, the batch
+        routes and the optimizer compute them again when what they read changes.
+    disagreements : sequence of (str, float), optional
+        Numbers a file gave for a derived value besides its formula (``params check`` flags
+        those that differ from the formula's value, which is the one used).
 
     Raises
     ------
@@ -376,7 +469,14 @@ class ParameterSet(Mapping[str, float]):
     :meth:`with_values` when the values they depend on change.
     """
 
-    def __init__(self, values: Mapping[str, Any], sources: Mapping[str, str] | None = None) -> None:
+    def __init__(
+        self,
+        values: Mapping[str, Any],
+        sources: Mapping[str, str] | None = None,
+        *,
+        formulas: Mapping[str, Formula | str] | None = None,
+        disagreements: Sequence[tuple[str, float]] = (),
+    ) -> None:
         sources = dict(sources or {})
         converted: dict[str, float] = {}
         for name, value in values.items():
@@ -391,6 +491,17 @@ class ParameterSet(Mapping[str, float]):
         order = [n for n in PARAMETER_SPECS if n in converted]
         self._values: dict[str, float] = {n: converted[n] for n in order}
         self.sources: dict[str, str] = {n: str(sources.get(n, "unspecified")) for n in order}
+        parsed = {
+            n: f if isinstance(f, Formula) else parse_formula(f, n, PARAMETER_SPECS, "derived")
+            for n, f in (formulas or {}).items()
+        }
+        for n in parsed:
+            if n not in self._values:
+                raise ParameterError(f"derived: {n!r} has a formula but no value")
+        #: name -> Formula of the values derived by a formula, in derivation order
+        self.formulas: dict[str, Formula] = {n: parsed[n] for n in derivation_order(parsed)}
+        #: (name, number) given for a derived value besides its formula
+        self.disagreements: list[tuple[str, float]] = [(n, float(v)) for n, v in disagreements]
 
     def __getitem__(self, name: str) -> float:
         return self._values[name]
@@ -456,27 +567,113 @@ class ParameterSet(Mapping[str, float]):
         """
         for n in values:
             _spec(n)
+        formulas = {n: f for n, f in self.formulas.items() if n not in values}
         kept = {
             n: v
             for n, v in self._values.items()
-            if n not in values and not self.sources[n].startswith(_DEFAULT_PREFIX)
+            if n not in values
+            and n not in formulas
+            and not self.sources[n].startswith(_DEFAULT_PREFIX)
         }
-        srcs = {n: self.sources[n] for n in kept}
+        srcs = {n: self.sources[n] for n in kept} | {n: self.sources[n] for n in formulas}
         kept.update({n: _convert(n, v) for n, v in values.items()})
         srcs.update({n: "override" for n in values})
-        _apply_defaults(kept, srcs)
-        return ParameterSet(kept, srcs)
+        _apply_defaults(kept, srcs, formulas)
+        return ParameterSet(kept, srcs, formulas=formulas)
 
 
-def _apply_defaults(values: dict[str, float], sources: dict[str, str]) -> None:
-    """Fill absent names that have a derived default, in place."""
-    for name, (needs, fn, source) in _DEFAULTS.items():
-        if name in values or not all(n in values for n in needs):
+def _apply_defaults(
+    values: dict[str, float],
+    sources: dict[str, str],
+    formulas: Mapping[str, Formula] | None = None,
+) -> None:
+    """Compute, in place, the values of ``formulas`` and fill absent names that have a derived
+    default, in one dependency order (a formula may read a default and a default a formula).
+
+    Raises
+    ------
+    ParameterError
+        A formula reads a name the set does not give, the formulas are circular, or a value
+        comes out non-finite or non-physical.
+    """
+    formulas = dict(formulas or {})
+    rows: dict[str, tuple[tuple[str, ...], Any]] = {
+        n: (needs, fn) for n, (needs, fn, _) in _DEFAULTS.items() if n not in values
+    }
+    rows.update({n: (f.names, f) for n, f in formulas.items()})
+    for name in _topological(rows, formulas):
+        needs, fn = rows[name]
+        missing = [n for n in needs if n not in values]
+        if name in formulas:
+            if missing:
+                raise ParameterError(
+                    f"derived {name} = {formulas[name].text!r} reads {', '.join(missing)}, "
+                    "which the set does not give"
+                )
+        elif missing:
             continue
         for n in needs:
             _validate(n, values[n])
-        values[name] = float(fn(values, np))
-        sources[name] = source
+        try:
+            with np.errstate(all="ignore"):
+                value = float(fn(values, np))
+        except (OverflowError, ZeroDivisionError, ValueError) as err:
+            why = "overflows" if isinstance(err, OverflowError) else str(err)
+            raise ParameterError(f"derived {name} = {formulas[name].text!r}: {why}") from None
+        if name in formulas:
+            _validate(name, value, f"derived {name} = {formulas[name].text!r}")
+            sources.setdefault(name, f"derived: {name} = {formulas[name].text}")
+        else:
+            sources[name] = _DEFAULTS[name][2]
+        values[name] = value
+
+
+def _topological(rows: Mapping[str, tuple[tuple[str, ...], Any]], formulas: Mapping[str, Formula]):
+    """The names of ``rows`` (name -> (names read, function)) with each after what it reads;
+    the order of ``rows`` where there is a choice. A cycle is a ParameterError naming it."""
+    order: list[str] = []
+    state: dict[str, int] = {}
+
+    def visit(name: str, path: list[str]) -> None:
+        if state.get(name) == 2:
+            return
+        if state.get(name) == 1:
+            cycle = path[path.index(name) :] + [name]
+            said = "; ".join(f"{n} = {formulas[n].text!r}" for n in cycle[:-1] if n in formulas)
+            raise ParameterError(f"derived values are circular: {' -> '.join(cycle)} ({said})")
+        state[name] = 1
+        for dep in rows[name][0]:
+            if dep in rows:
+                visit(dep, [*path, name])
+        state[name] = 2
+        order.append(name)
+
+    for name in rows:
+        visit(name, [])
+    return order
+
+
+def derivation_order(formulas: Mapping[str, Formula]) -> list[str]:
+    """The names of ``formulas`` with each after the formulas it reads (ParameterError on a cycle)."""
+    rows = {n: (f.names, f) for n, f in formulas.items()}
+    return _topological(rows, formulas)
+
+
+def value_kinds(params: Mapping[str, float]) -> dict[str, list[str]]:
+    """Which values of ``params`` are ``"given"``, ``"derived"`` (by a formula of the file) and
+    ``"default"`` (filled in by icsus: :func:`derived_defaults`, the shaft drive's sprockets)."""
+    formulas = getattr(params, "formulas", {})
+    sources = getattr(params, "sources", {})
+    out: dict[str, list[str]] = {"given": [], "derived": [], "default": []}
+    for n in params:
+        src = str(sources.get(n, ""))
+        if n in formulas:
+            out["derived"].append(n)
+        elif src.startswith(_DEFAULT_PREFIX) or src == _SHAFT_SOURCE:
+            out["default"].append(n)
+        else:
+            out["given"].append(n)
+    return out
 
 
 def variants(
@@ -523,13 +720,15 @@ def variants(
             f"{where}: values must have shape (n_variants, {len(names)}), not {values.shape}"
         )
     n = values.shape[0]
+    check_drive_use("shaft" if is_shaft_set(base) else "chain", names, where)
     derived = set(derived_names(base))
     cols: dict[str, np.ndarray] = {k: np.full(n, float(v)) for k, v in base.items()}
     for j, name in enumerate(names):
         check_values(name, values[:, j], where)
         cols[name] = values[:, j].copy()
         derived.discard(name)
-    for name in rederive(cols, derived, names):
+    formulas = getattr(base, "formulas", {})
+    for name in rederive(cols, derived, names, formulas=formulas):
         cols[name] = np.broadcast_to(np.asarray(cols[name], dtype=float), (n,)).copy()
         check_values(name, cols[name], f"{where} (derived {name})")
     check_sprockets(cols, where)
@@ -537,17 +736,36 @@ def variants(
 
 
 def rederive(
-    values: dict[str, Any], derived: Iterable[str], changed: Iterable[str], xp: Any = np
+    values: dict[str, Any],
+    derived: Iterable[str],
+    changed: Iterable[str],
+    xp: Any = np,
+    formulas: Mapping[str, Formula] | None = None,
 ) -> list[str]:
-    """Derive again, in place, the derived defaults ``derived`` that depend on ``changed``.
+    """Derive again, in place, the derived values ``derived`` that depend on ``changed``.
 
-    ``values`` may hold numbers, numpy arrays or (with ``xp=casadi``) CasADi symbols. Returns
-    the names derived again, in derivation order.
+    ``values`` may hold numbers, numpy arrays or (with ``xp=casadi``) CasADi symbols. A derived
+    value is a derived default (:func:`derived_defaults`) or a file's formula: ``formulas``, by
+    default those ``derived`` carries (:func:`derived_names` returns them with the names). The
+    names in ``changed`` are never derived again. Returns the names derived again, in
+    derivation order.
     """
+    if formulas is None:
+        formulas = getattr(derived, "formulas", {})
     derived, changed = set(derived), set(changed)
+    fixed = set(changed)
+    rows = {
+        n: (needs, fn)
+        for n, (needs, fn, _) in _DEFAULTS.items()
+        if n in derived and n not in formulas
+    }
+    rows.update({n: (f.names, f) for n, f in formulas.items() if n in derived})
     done = []
-    for name, (needs, fn, _) in _DEFAULTS.items():
-        if name in derived and changed.intersection(needs) and all(k in values for k in needs):
+    for name in _topological(rows, formulas):
+        needs, fn = rows[name]
+        if name in fixed:
+            continue
+        if changed.intersection(needs) and all(k in values for k in needs):
             values[name] = fn(values, xp)
             changed.add(name)
             done.append(name)
@@ -559,10 +777,22 @@ def derived_defaults() -> dict[str, tuple[str, ...]]:
     return {name: needs for name, (needs, _, _) in _DEFAULTS.items()}
 
 
-def derived_names(params: Mapping[str, float]) -> list[str]:
-    """Names of ``params`` whose value is a derived default (source ``"default: ..."``)."""
+class DerivedNames(list):
+    """The names :func:`derived_names` returns, with ``formulas``: those derived by a formula."""
+
+    formulas: dict[str, Formula]
+
+
+def derived_names(params: Mapping[str, float]) -> DerivedNames:
+    """Names of ``params`` whose value is derived: a derived default (source ``"default: ..."``)
+    or a formula of the file (``params.formulas``, carried as the result's ``formulas``)."""
     sources = getattr(params, "sources", {})
-    return [n for n in params if str(sources.get(n, "")).startswith(_DEFAULT_PREFIX)]
+    formulas = dict(getattr(params, "formulas", {}))
+    out = DerivedNames(
+        n for n in params if n in formulas or str(sources.get(n, "")).startswith(_DEFAULT_PREFIX)
+    )
+    out.formulas = formulas
+    return out
 
 
 def depends_on(name: str, params: Mapping[str, float]) -> set[str]:
@@ -571,13 +801,14 @@ def depends_on(name: str, params: Mapping[str, float]) -> set[str]:
     Empty when ``name`` is not a derived default of ``params``.
     """
     derived = set(derived_names(params))
+    formulas = getattr(params, "formulas", {})
     out: set[str] = set()
     todo = [name]
     while todo:
         k = todo.pop()
-        if k not in derived or k not in _DEFAULTS:
+        if k not in derived or (k not in _DEFAULTS and k not in formulas):
             continue
-        for dep in _DEFAULTS[k][0]:
+        for dep in formulas[k].names if k in formulas else _DEFAULTS[k][0]:
             if dep not in out:
                 out.add(dep)
                 todo.append(dep)
@@ -595,7 +826,9 @@ def parse_document(text: str, label: str, *, json_ok: bool = True) -> dict[str, 
     """
     if json_ok and label.lower().endswith(".json"):
         try:
-            data = json.loads(text, parse_constant=_no_constant)
+            data = json.loads(text, parse_constant=_no_constant, object_pairs_hook=_no_duplicates)
+        except _DuplicateKey as err:
+            raise ParameterError(f"{label}: malformed JSON: {err}") from None
         except json.JSONDecodeError as err:
             raise ParameterError(f"{label}: malformed JSON: {err}") from None
         except RecursionError:
@@ -611,11 +844,14 @@ def parse_document(text: str, label: str, *, json_ok: bool = True) -> dict[str, 
         raise ParameterError(f"{label}: malformed TOML: nested too deeply") from None
 
 
-def _read_toml(text: str, label: str) -> tuple[dict[str, Any], dict[str, str], str | None]:
-    """Values, sources and the ``drive`` key (None when absent) of the text of a parameter file
-    (JSON when ``label`` ends in .json)."""
+def _read_toml(
+    text: str, label: str
+) -> tuple[dict[str, Any], dict[str, str], str | None, dict[str, Formula]]:
+    """Values, sources, the ``drive`` key (None when absent) and the ``[derived]`` formulas of
+    the text of a parameter file (JSON when ``label`` ends in .json)."""
     data = parse_document(text, label)
     data.pop("steering", None)  # the steering linkage's own table (icsus.steering.load_geometry)
+    formulas = _read_derived(data.pop("derived", {}), label)
     drive = data.pop("drive", None)
     if drive is not None:
         _check_drive(drive, label)
@@ -635,13 +871,46 @@ def _read_toml(text: str, label: str) -> tuple[dict[str, Any], dict[str, str], s
         _spec(key, f"{label} [sources]")
         if not isinstance(src, str):
             raise ParameterError(f"{label} [sources]: {key}: provenance must be a string")
-        if key not in values:
+        if key not in values and key not in formulas:
             raise ParameterError(
                 f"{label} [sources]: {key!r} has a source but the file gives no value"
             )
         sources[key] = src
-    _resolve_drive(values, drive, label)
-    return values, sources, drive
+    _resolve_drive({**values, **formulas}, drive, label)
+    return values, sources, drive, formulas
+
+
+def _read_derived(table: Any, label: str) -> dict[str, Formula]:
+    """The ``[derived]`` table of a file: name -> formula (:func:`icsus.formula.parse_formula`)."""
+    where = f"{label} [derived]"
+    if not isinstance(table, dict):
+        raise ParameterError(
+            f"{where}: must be a table of formulas, e.g. h1 = 'rho1 + l1*sin(alpha1)'"
+        )
+    out = {}
+    for key, text in table.items():
+        _spec(key, where)
+        out[key] = parse_formula(text, key, PARAMETER_SPECS, where)
+    try:
+        derivation_order(out)  # a cycle among the file's formulas is refused here, with the file
+    except ParameterError as err:
+        raise ParameterError(f"{where}: {err}") from None
+    return out
+
+
+class _DuplicateKey(ValueError):
+    pass
+
+
+def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """A JSON object as a dict, refusing a key given twice (TOML refuses it too: the last
+    value winning silently would change the bike without a word)."""
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise _DuplicateKey(f"duplicate key {key[:60]!r}")
+        out[key] = value
+    return out
 
 
 def _no_constant(name: str) -> float:
@@ -662,6 +931,8 @@ def _parse_overrides(overrides: Mapping[str, Any] | Sequence[str]) -> dict[str, 
         key, value = key.strip(), value.strip()
         if not key or not value:
             raise ParameterError(f"--set {item!r}: expected KEY=VALUE with both parts non-empty")
+        if key in out:
+            raise ParameterError(f"--set {key[:60]}: duplicate key (given more than once)")
         out[key] = value
     return out
 
@@ -729,7 +1000,9 @@ def load_params(
     """
     values: dict[str, float] = {}
     sources: dict[str, str] = {}
-    layers: list[tuple[str, dict[str, Any], dict[str, str], str | None]] = []
+    formulas: dict[str, Formula] = {}
+    stated_numbers: dict[str, float] = {}  # a number given besides a formula, in one file
+    layers: list[tuple[str, dict[str, Any], dict[str, str], str | None, dict[str, Formula]]] = []
     if drive is not None:
         _check_drive(drive, "--drive")
     if builtin is not None:
@@ -741,28 +1014,53 @@ def load_params(
         text = read_text_file(path, "parameter file")
         layers.append((label, *_read_toml(text, label)))
     stated: str | None = None  # the drive the last document states (key or sprocket keys)
-    for label, layer_values, layer_sources, layer_drive in layers:
+    for label, layer_values, layer_sources, layer_drive, layer_formulas in layers:
         if layer_drive == "shaft":
             _drop_sprockets(values, sources)
-        if layer_drive is not None or any(n in layer_values for n in SPROCKET_NAMES):
+            for n in SPROCKET_NAMES:
+                formulas.pop(n, None)
+        if layer_drive is not None or any(
+            n in layer_values or n in layer_formulas for n in SPROCKET_NAMES
+        ):
             stated = layer_drive or "chain"
         _add_layer(values, sources, label, layer_values, layer_sources)
+        for n in layer_values:  # a later number replaces an earlier formula
+            formulas.pop(n, None)
+            stated_numbers.pop(n, None)
+        for n, f in layer_formulas.items():  # and a formula an earlier number
+            if n in layer_values:
+                stated_numbers[n] = values[n]
+            values.pop(n, None)
+            sources[n] = layer_sources.get(n, f"derived: {n} = {f.text}")
+            formulas[n] = f
     where = " and ".join(label for label, *_ in layers) or "no parameter file"
     stated = drive or stated or "shaft"
     if stated == "shaft":
         _drop_sprockets(values, sources)
+        for n in SPROCKET_NAMES:
+            formulas.pop(n, None)
         values.update(SHAFT_VALUES)
         sources.update(dict.fromkeys(SHAFT_VALUES, _SHAFT_SOURCE))
     if overrides is not None:
         ovr = _parse_overrides(overrides)
+        if stated == "shaft" and (layers or drive is not None):  # a set that states a shaft
+            moved = [
+                n
+                for n in ovr
+                if n in SPROCKET_NAMES and _convert(n, ovr[n], "--set") != SHAFT_VALUES[n]
+            ]
+            check_drive_use("shaft", moved, "--set")
         _add_layer(values, sources, "--set", ovr, {n: "override" for n in ovr})
-    missing = [n for n in SPROCKET_NAMES if n not in values]
+        for n in ovr:
+            formulas.pop(n, None)
+            stated_numbers.pop(n, None)
+    missing = [n for n in SPROCKET_NAMES if n not in values and n not in formulas]
     if stated == "chain" and missing:  # only --drive chain gets here: a file is checked whole
         raise ParameterError(
             f"--drive chain: {where} has no sprocket geometry; missing {', '.join(missing)} "
             "(give them with --set or use a chain-drive set)"
         )
-    _apply_defaults(values, sources)
+    _apply_defaults(values, sources, formulas)
     if required is not None:
         required = list(required)
         for n in required:
@@ -774,7 +1072,9 @@ def load_params(
             raise ParameterError(
                 f"{where}: missing parameters needed by the model: {', '.join(missing)}"
             )
-    return ParameterSet(values, sources)
+    return ParameterSet(
+        values, sources, formulas=formulas, disagreements=list(stated_numbers.items())
+    )
 
 
 def _add_layer(

@@ -1,4 +1,26 @@
-"""Parameter sweeps evaluated in batch: exact discretization for linear models, mapped CVODES otherwise."""
+"""Parameter sweeps evaluated in batch: exact discretization for linear models, mapped CVODES otherwise.
+
+Routes
+------
+``discrete``: exact zero-order/first-order-hold discretization ``Phi = expm(A dt)`` of the
+affine model, stepped for all variants at once with numpy (exact for the step inputs and, when
+the ramp's end is on the grid, for the ramp; otherwise the interval containing the ramp's end is
+first-order-hold approximated). Road manoeuvres (bump, road) augment the model with the Wk
+filter and hold the road inputs first-order between the grid samples: exact for those held
+inputs (agrees with CVODES driven by the same held signals to 1e-9), while against the exact
+road signals the error is that of the hold: measured 1e-3 relative in ``rms_wk_accel`` and
+about 1e-4 in the peaks on a class C road at 20 m/s with the 1 ms default grid, 5e-3 on a bump
+(whose rates jump). Use a finer grid or ``integrate`` when that matters.
+
+``integrate``: CVODES at tolerance ``tol`` (:mod:`icsus.trajectory`), mapped over the variants
+on ``workers`` threads.
+
+``compiled``: the compiled batched Dormand-Prince route of :mod:`icsus.compiled_sweep` (local
+error tolerance ``tol``) for force manoeuvres, with CVODES for what it does not cover (road
+manoeuvres, variants whose error estimate exceeds ``tol``, no C compiler: one warning line).
+
+``auto``: ``discrete`` when the model is affine in state and input, else ``compiled``.
+"""
 
 from __future__ import annotations
 
@@ -15,28 +37,26 @@ import casadi as ca
 import numpy as np
 
 from . import compiled_sweep
-from ._engine import (
-    MANEUVERS,
-    ROAD_INPUTS,
-    Maneuver,
+from .errors import ModelError, ParameterError
+from .maneuvers import ROAD_INPUTS, Maneuver, maneuver
+from .metrics import METRICS, SIGNALS, check_metrics, metric_values, wk_realization
+from .model import Model
+from .params import PARAMETER_SPECS, check_values
+from .statics import no_equilibrium_mask, start_states
+from .trajectory import (
+    batch,
     check_model,
     check_names,
-    maneuver,
     road_signals,
     road_start,
     split_values,
     trajectory_function,
     variant_vectors,
+    wk_rates,
 )
-from .errors import ModelError, ParameterError
-from .metrics import METRICS, SIGNALS, check_metrics, metric_values, wk_realization
-from .model import Model
-from .params import PARAMETER_SPECS, check_values
-from .statics import no_equilibrium_mask, start_states
 
 __all__ = [
     "Maneuver",
-    "MANEUVERS",
     "METRICS",
     "maneuver",
     "evaluate",
@@ -101,6 +121,7 @@ def route(
 
     if method not in METHODS:
         raise ParameterError(f"unknown method {method!r}; choose one of: {', '.join(METHODS)}")
+    maneuver = batch(maneuver)
     name = method
     if method == "auto":
         name = "discrete" if is_affine(model) else "compiled"
@@ -153,16 +174,61 @@ def _affine_parts(model: Model) -> ca.Function | None:
 def _affine_matrices(model: Model, P: np.ndarray) -> tuple[np.ndarray, ...]:
     """Per variant (columns of ``P``): A, B, f0 of ``xdot = A x + B u + f0`` and C, D, e0 of the
     outputs, stacked along a leading variant axis."""
-    n = P.shape[1]
     nx, no = model.nx, len(model.output_names)
-    parts = _affine_parts(model).map(n)(P)
     shapes = ((nx, nx), (nx, model.nu), (nx, 1), (no, nx), (no, model.nu), (no, 1))
-    return tuple(_unstack(part, r, c, n) for part, (r, c) in zip(parts, shapes, strict=True))
+    return _mapped_call(_affine_parts(model), P, shapes)
 
 
-def _unstack(M: ca.DM, rows: int, cols: int, n: int) -> np.ndarray:
-    """A mapped result (rows, cols*n) as an array (n, rows, cols)."""
-    return np.array(M).reshape(rows, n, cols).transpose(1, 0, 2)
+@lru_cache(maxsize=64)
+def _mapped(f: ca.Function, n: int) -> ca.Function:
+    """``f`` with dense outputs, mapped over ``n`` columns (built once per function and count:
+    a chunked sweep maps the same count many times)."""
+    args = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
+    dense = ca.Function(f.name() + "_dense", args, [ca.densify(o) for o in f(*args)])
+    return dense.map(n)
+
+
+def _mapped_call(f: ca.Function, P: np.ndarray, shapes) -> tuple[np.ndarray, ...]:
+    """``f`` of every column of ``P`` as arrays ``(n, rows, cols)`` per output, evaluated into
+    numpy memory through a FunctionBuffer (no DM conversion: it cost a third of a linear sweep).
+
+    CasADi stores the mapped ``(rows, cols * n)`` results column-major, i.e. as C-ordered
+    ``(n, cols, rows)`` arrays, and reads the ``(np, n)`` input as C-ordered ``(n, np)``.
+    """
+    n = P.shape[1]
+    arg = np.ascontiguousarray(P.T, dtype=float)
+    outs = [np.empty((n, c, r)) for r, c in shapes]
+    buf, call = _mapped(f, n).buffer()
+    buf.set_arg(0, memoryview(arg))
+    for k, out in enumerate(outs):
+        buf.set_res(k, memoryview(out))
+    call()
+    return tuple(out.transpose(0, 2, 1) for out in outs)
+
+
+@lru_cache(maxsize=32)
+def _affine_wk_parts(model: Model) -> ca.Function:
+    """Affine parts of :func:`icsus.trajectory.wk_rates` (the model and the Wk filter) over
+    ``xi = [x; z]``: ``xi' = Aa xi + Bu u + fa`` and ``a_w = cw xi``."""
+    nf = wk_realization()[0].shape[0]
+    xi, u = ca.SX.sym("xi", model.nx + nf), ca.SX.sym("u", model.nu)
+    p = ca.SX.sym("p", model.np)
+    xdot, zdot, aw = wk_rates(model)(xi[: model.nx], xi[model.nx :], u, p)
+    f = ca.vertcat(xdot, zdot)
+    sub, val = [xi, u], [ca.DM.zeros(xi.numel()), ca.DM.zeros(model.nu)]
+    parts = ca.substitute([ca.jacobian(f, xi), ca.jacobian(f, u), f], sub, val)
+    cw = ca.substitute(ca.jacobian(aw, xi), xi, ca.DM.zeros(xi.numel()))
+    return ca.Function("affine_wk", [p], [*parts, cw])
+
+
+def _affine_weighted(model: Model, P: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Per variant (columns of ``P``): ``Aa, Bu, fa`` stacked along a leading axis, and ``cw``."""
+    if _affine_parts(model) is None:
+        raise ModelError(f"model {model.name!r} is not affine in state and input")
+    nxi = model.nx + wk_realization()[0].shape[0]
+    shapes = ((nxi, nxi), (nxi, model.nu), (nxi, 1), (1, nxi))
+    Aa, Bu, fa, cw = _mapped_call(_affine_wk_parts(model), P, shapes)
+    return Aa, Bu, fa, cw[0, 0]
 
 
 def batched_expm(M: np.ndarray) -> np.ndarray:
@@ -200,17 +266,7 @@ def _discrete_chunk(
     # inputs w = [shape_j(t) for the manoeuvre's inputs, 1]; magnitudes folded into the matrices
     Bw = np.concatenate([B[:, :, iu] * Amag.T[:, None, :], f0], axis=2)
     nw = ni + 1
-    # signal rows over xi = [x; w]
-    Cs = np.zeros((n, len(rows), nx + nw))
-    for r, srow in enumerate(rows):
-        name = SIGNALS[srow]
-        if name in model.state_names:
-            Cs[:, r, model.state_names.index(name)] = 1.0
-        else:
-            o = model.output_names.index(name)
-            Cs[:, r, :nx] = C[:, o, :]
-            Cs[:, r, nx : nx + ni] = D[:, o, iu] * Amag.T
-            Cs[:, r, nx + ni] = e0[:, o, 0]
+    Cs = _signal_rows(model, rows, (C, D, e0), iu, 0, Amag.T)  # over xi = [x; w]
     # start: static equilibrium A x0 + f0 = 0 (least squares: zero-stiffness modes)
     x0 = -np.einsum("vij,vj->vi", np.linalg.pinv(A), f0[:, :, 0])
     # first-order-hold exact discretization: expm([[A, Bw, 0], [0, 0, I], [0, 0, 0]] dt)
@@ -223,11 +279,11 @@ def _discrete_chunk(
     E = batched_expm(M)
     Phi, G1, G2 = E[:, :nx, :nx], E[:, :nx, nx : nx + nw], E[:, :nx, nx + nw :] / dt
     t = man.time()
-    shp = np.concatenate([man.shape_values(t), np.ones((t.size, 1))], axis=1)  # (nt, nw)
+    shp = np.concatenate([man.shape(t), np.ones((t.size, 1))], axis=1)  # (nt, nw)
     nsteps = t.size - 1
-    n_ramp = 0
-    if "ramp" in man.shapes.values():
-        n_ramp = min(nsteps, int(math.ceil(man.ramp_s / dt - 1e-9)))
+    # the shapes are constant after the last breakpoint (the ramp's end): exact stepping there
+    settle = max(man.force_breakpoints(), default=0.0)
+    n_ramp = min(nsteps, int(math.ceil(settle / dt - 1e-9)))
     Cx, Cw = Cs[:, :, :nx], Cs[:, :, nx:]
     s = np.einsum("vrj,vj->vr", Cx, x0) + Cw @ shp[0]
     peak, low = np.abs(s), s.copy()
@@ -240,42 +296,87 @@ def _discrete_chunk(
     last = s
     rest = nsteps - n_ramp
     if rest:
-        # inputs constant from here: xi_{k+1} = F xi_k with xi = [x; w]. Samples k0 + blk*b + j
-        # (j = 1..b) are O_j xi_(k0 + blk*b) with O_j = Cs F^j: one batched GEMM per chunk.
-        nxi = nx + nw
-        F = np.zeros((n, nxi, nxi))
-        F[:, :nx, :nx] = Phi
-        F[:, :nx, nx:] = G1
-        F[:, nx:, nx:] = np.eye(nw)
-        b = min(block, rest)
-        nr = len(rows)
-        O = np.empty((n, nr, b, nxi))  # O[:, r, j - 1] = row r of Cs F^j
-        O[:, :, 0] = np.matmul(Cs, F)
-        for j in range(1, b):
-            np.matmul(O[:, :, j - 1], F, out=O[:, :, j])
-        Fb = F
-        for _ in range(b - 1):  # F^b
-            Fb = np.matmul(Fb, F)
-        nblk = -(-rest // b)
-        Xi = np.empty((n, nxi, nblk))
-        Xi[:, :, 0] = np.concatenate([x, np.broadcast_to(shp[n_ramp], (n, nw))], axis=1)
-        for q in range(1, nblk):
-            Xi[:, :, q] = np.einsum("vij,vj->vi", Fb, Xi[:, :, q - 1])
-        full = rest // b
-        if full:  # rows r, samples (j, block) contiguous: reductions over the last axis
-            R = np.matmul(O.reshape(n, nr * b, nxi), Xi[:, :, :full]).reshape(n, nr, b * full)
-            np.maximum(peak, R.max(axis=2), out=peak)
-            np.maximum(peak, -R.min(axis=2), out=peak)
-            np.minimum(low, R.min(axis=2), out=low)
-            last = R.reshape(n, nr, b, full)[:, :, b - 1, full - 1]
-        tail = rest - full * b
-        if tail:
-            R = np.matmul(O[:, :, :tail].reshape(n, nr * tail, nxi), Xi[:, :, full : full + 1])
-            R = R.reshape(n, nr, tail)
-            np.maximum(peak, np.abs(R).max(axis=2), out=peak)
-            np.minimum(low, R.min(axis=2), out=low)
-            last = R[:, :, tail - 1]
+        xi = np.concatenate([x, np.broadcast_to(shp[n_ramp], (n, nw))], axis=1)
+        last = _constant_phase(Phi, G1, Cs, xi, rest, block, peak, low)
     return np.stack([last, peak, low])
+
+
+def _constant_phase(Phi, G1, Cs, xi, rest: int, block: int, peak, low) -> np.ndarray:
+    """The ``rest`` steps after the last breakpoint, where the inputs are constant: ``peak`` and
+    ``low`` updated in place; returns the signals at the last sample.
+
+    ``xi_{k+1} = F xi_k`` with ``xi = [x; w]``. Samples ``k0 + blk*b + j`` (j = 1..b) are
+    ``O_j xi_(k0 + blk*b)`` with ``O_j = Cs F^j``: one batched GEMM per chunk.
+    """
+    n, nx, nxi = Phi.shape[0], Phi.shape[1], xi.shape[1]
+    nw, nr = nxi - nx, Cs.shape[1]
+    F = np.zeros((n, nxi, nxi))
+    F[:, :nx, :nx] = Phi
+    F[:, :nx, nx:] = G1
+    F[:, nx:, nx:] = np.eye(nw)
+    b = min(block, rest)
+    O = np.empty((n, nr, b, nxi))  # O[:, r, j - 1] = row r of Cs F^j
+    O[:, :, 0] = np.matmul(Cs, F)
+    for j in range(1, b):
+        np.matmul(O[:, :, j - 1], F, out=O[:, :, j])
+    Fb = F
+    for _ in range(b - 1):  # F^b
+        Fb = np.matmul(Fb, F)
+    nblk = -(-rest // b)
+    Xi = np.empty((n, nxi, nblk))
+    Xi[:, :, 0] = xi
+    for q in range(1, nblk):
+        Xi[:, :, q] = np.einsum("vij,vj->vi", Fb, Xi[:, :, q - 1])
+    full = rest // b
+    if full:  # rows r, samples (j, block) contiguous: reductions over the last axis
+        R = np.matmul(O.reshape(n, nr * b, nxi), Xi[:, :, :full]).reshape(n, nr, b * full)
+        r_min = R.min(axis=2)
+        np.maximum(peak, R.max(axis=2), out=peak)
+        np.maximum(peak, -r_min, out=peak)
+        np.minimum(low, r_min, out=low)
+        last = R.reshape(n, nr, b, full)[:, :, b - 1, full - 1]
+    tail = rest - full * b
+    if tail:
+        R = np.matmul(O[:, :, :tail].reshape(n, nr * tail, nxi), Xi[:, :, full : full + 1])
+        R = R.reshape(n, nr, tail)
+        np.maximum(peak, np.abs(R).max(axis=2), out=peak)
+        np.minimum(low, R.min(axis=2), out=low)
+        last = R[:, :, tail - 1]
+    return last
+
+
+def _signal_rows(model: Model, rows, CDe, iu, n_extra: int, scale=None) -> np.ndarray:
+    """The signal rows ``rows`` (of :data:`SIGNALS`) over ``[x; extra states; w]`` with the
+    inputs ``w = [u_iu (times ``scale``, the magnitudes per variant), 1]``: ``(n, rows, .)``."""
+    C, D, e0 = CDe
+    n, nx = C.shape[0], model.nx
+    Cs = np.zeros((n, len(rows), nx + n_extra + len(iu) + 1))
+    for r, srow in enumerate(rows):
+        name = SIGNALS[srow]
+        if name in model.state_names:
+            Cs[:, r, model.state_names.index(name)] = 1.0
+        else:
+            o = model.output_names.index(name)
+            Cs[:, r, :nx] = C[:, o, :]
+            Cs[:, r, nx + n_extra : -1] = D[:, o, iu] if scale is None else D[:, o, iu] * scale
+            Cs[:, r, -1] = e0[:, o, 0]
+    return Cs
+
+
+def _step_quadratic_form(M: np.ndarray, c: np.ndarray, dt: float) -> np.ndarray:
+    """``Q`` with ``int_step a_w**2 = eta' Q eta`` for ``eta' = (M/dt) eta``, ``a_w = c' eta``.
+
+    ``Q = int_0^dt expm(M' s/dt) c c' expm(M s/dt) ds`` from Van Loan's block exponential
+    ``expm([[-M', c c' dt], [0, M]])``, symmetrized.
+    """
+    n, na = M.shape[0], M.shape[1]
+    VL = np.zeros((n, 2 * na, 2 * na))
+    VL[:, :na, :na] = -np.transpose(M, (0, 2, 1))
+    VL[:, :na, na:] = np.outer(c, c) * dt
+    VL[:, na:, na:] = M
+    EV = batched_expm(VL)
+    Q = np.matmul(np.transpose(EV[:, na:, na:], (0, 2, 1)), EV[:, :na, na:])
+    return 0.5 * (Q + np.transpose(Q, (0, 2, 1)))
 
 
 def _integrate_chunk(
@@ -326,17 +427,7 @@ _TRAJ: dict[tuple, ca.Function] = {}
 
 def _trajectory(model: Model, man: Maneuver, tol: float, base: Mapping[str, float]) -> ca.Function:
     wheelbase = (float(base["L1"]), float(base["L2"])) if man.is_road else ()
-    key = (
-        model,
-        man.name,
-        man.duration,
-        man.n_samples,
-        man.ramp_s,
-        tuple(man.shapes.items()),
-        man.source,
-        wheelbase,
-        tol,
-    )
+    key = (model, man.key(), wheelbase, tol)
     if key not in _TRAJ:
         if len(_TRAJ) > 8:
             _TRAJ.clear()
@@ -361,37 +452,17 @@ def _discrete_road_chunk(
     nx = model.nx
     A, B, f0, C, D, e0 = _affine_matrices(model, P)
     iu = [model.input_names.index(s) for s in ROAD_INPUTS]
-    iy = model.output_names.index("yddot")
-    Af, Bf, Cf = wk_realization()
-    nf = Af.shape[0]
-    nxi, nw = nx + nf, len(iu) + 1
-    Aa = np.zeros((n, nxi, nxi))
-    Aa[:, :nx, :nx] = A
-    Aa[:, nx:, :nx] = Bf[None, :, None] * C[:, iy, None, :]
-    Aa[:, nx:, nx:] = Af
-    Ba = np.zeros((n, nxi, nw))
-    Ba[:, :nx, :-1] = B[:, :, iu]
-    Ba[:, :nx, -1] = f0[:, :, 0]
-    Ba[:, nx:, :-1] = Bf[None, :, None] * D[:, iy][:, iu][:, None, :]
-    Ba[:, nx:, -1] = Bf[None, :] * e0[:, iy, 0][:, None]
-    # signal rows over [xi; w]
+    Aa, Bu, fa, cw = _affine_weighted(model, P)  # the model with the one Wk augmentation
+    nxi, nw = Aa.shape[1], len(iu) + 1
+    Ba = np.concatenate([Bu[:, :, iu], fa], axis=2)
     rows = sorted({SIGNALS.index(METRICS[m][0]) for m in metrics if METRICS[m][1] != "wk_rms"})
-    Cs = np.zeros((n, len(rows), nxi + nw))
-    for r, srow in enumerate(rows):
-        name = SIGNALS[srow]
-        if name in model.state_names:
-            Cs[:, r, model.state_names.index(name)] = 1.0
-        else:
-            o = model.output_names.index(name)
-            Cs[:, r, :nx] = C[:, o, :]
-            Cs[:, r, nxi:-1] = D[:, o, iu]
-            Cs[:, r, -1] = e0[:, o, 0]
+    Cs = _signal_rows(model, rows, (C, D, e0), iu, nxi - nx)  # over [xi; w]
     W = np.concatenate([U, np.ones((U.shape[0], 1))], axis=1)  # (nt, nw)
     # start: static equilibrium on the road heights at t = 0 (rates held at 0, as the statics)
     w0 = W[0].copy()
     w0[2:4] = 0.0
     x0 = -np.einsum("vij,vj->vi", np.linalg.pinv(A), np.einsum("vij,j->vi", Ba[:, :nx], w0))
-    xi = np.concatenate([x0, np.zeros((n, nf))], axis=1)
+    xi = np.concatenate([x0, np.zeros((n, nxi - nx))], axis=1)
     dt = man.dt
     na = nxi + 2 * nw
     M = np.zeros((n, na, na))
@@ -402,17 +473,7 @@ def _discrete_road_chunk(
     Phi, G1, G2 = E[:, :nxi, :nxi], E[:, :nxi, nxi : nxi + nw], E[:, :nxi, nxi + nw :] / dt
     wk = any(METRICS[m][1] == "wk_rms" for m in metrics)
     if wk:
-        # eta = [xi; w_k; delta_k] with delta_k = (w_k+1 - w_k)/dt obeys eta' = (M/dt) eta, and
-        # a_w = c' eta; Q = int_0^dt expm(M' s/dt) c c' expm(M s/dt) ds (Van Loan)
-        c = np.zeros(na)
-        c[nx:nxi] = Cf
-        VL = np.zeros((n, 2 * na, 2 * na))
-        VL[:, :na, :na] = -np.transpose(M, (0, 2, 1))
-        VL[:, :na, na:] = np.outer(c, c) * dt
-        VL[:, na:, na:] = M
-        EV = batched_expm(VL)
-        Q = np.matmul(np.transpose(EV[:, na:, na:], (0, 2, 1)), EV[:, :na, na:])
-        Q = 0.5 * (Q + np.transpose(Q, (0, 2, 1)))
+        Q = _step_quadratic_form(M, np.concatenate([cw, np.zeros(na - nxi)]), dt)
     kd = man.discard_index()
     Cx, Cw = Cs[:, :, :nxi], Cs[:, :, nxi:]
     s = np.einsum("vrj,vj->vr", Cx, xi) + Cw @ W[0]
@@ -477,23 +538,8 @@ def evaluate(
         From :func:`maneuver`.
     metrics : sequence of str
         Names from :data:`METRICS`.
-    method : {"auto", "discrete", "integrate"}
-        ``discrete``: exact zero-order/first-order-hold discretization ``Phi = expm(A dt)`` of the
-        affine model, stepped for all variants at once with numpy (exact for the step inputs and,
-        when ``ramp_s`` is a multiple of the grid spacing, for the ramp; otherwise the interval
-        containing the ramp's end is first-order-hold approximated). Road manoeuvres (bump,
-        road) augment the model with the Wk filter and hold the road inputs first-order between
-        the grid samples: exact for those held inputs (agrees with CVODES driven by the same
-        held signals to 1e-9), while against the exact road signals the error is that of the
-        hold: measured 1e-3 relative in ``rms_wk_accel`` and about 1e-4 in the peaks on a
-        class C road at 20 m/s with the 1 ms default grid, 5e-3 on a bump (whose rates jump).
-        Use a finer grid or ``integrate`` when that matters. ``integrate``: CVODES at
-        tolerance ``tol``, mapped over the variants on ``workers`` threads. ``compiled``: the
-        compiled batched Dormand-Prince route of :mod:`icsus.compiled_sweep` (local error
-        tolerance ``tol``) for force manoeuvres, with CVODES for what it does not cover (road
-        manoeuvres, variants whose error estimate exceeds ``tol``, no C compiler: one warning
-        line). ``auto``: ``discrete`` when the model is affine in state and input, else
-        ``compiled``.
+    method : {"auto", "discrete", "integrate", "compiled"}
+        The route (the module's *Routes*; :func:`route` says which one runs).
     chunk : int
         Variants per batch (memory ~ chunk * block * 50 doubles).
     block : int
@@ -510,6 +556,28 @@ def evaluate(
     ndarray, shape (n_variants, len(metrics))
         Metric values (units of :data:`METRICS`); NaN for variants without a static equilibrium.
     """
+    maneuver = batch(maneuver)
+    values = _checked_request(model, base_params, param_names, values, maneuver, metrics, method)
+    method = route(model, maneuver, metrics, method)["route"]  # the one resolution of "auto"
+    P, Am = variant_vectors(model, maneuver, base_params, param_names, values)
+    bad = no_equilibrium_mask(model, P)
+    out = np.full((values.shape[0], len(metrics)), np.nan)
+    good = np.flatnonzero(~bad)
+    parts = [good[s : s + chunk] for s in range(0, good.size, chunk)]
+    run = _chunk_runner(model, maneuver, base_params, metrics, method, (P, Am), block, tol)
+    with ThreadPoolExecutor(max_workers=max(workers, 1)) as pool:
+        parallel = method == "discrete" and workers > 1 and len(parts) > 1
+        for idx, vals in zip(parts, (pool.map if parallel else map)(run, parts), strict=True):
+            out[idx] = vals
+            if progress is not None:
+                progress(idx.size)
+    if bad.any() and progress is not None:
+        progress(int(bad.sum()))
+    return out
+
+
+def _checked_request(model, base_params, param_names, values, maneuver, metrics, method):
+    """:func:`evaluate`'s arguments checked (one-line errors naming them); the values as floats."""
     check_metrics(metrics, maneuver)
     check_model(model, maneuver)
     check_names(model, maneuver, param_names, base_params)
@@ -527,52 +595,36 @@ def evaluate(
             f"model {model.name!r} ({model.kinematics} kinematics) is not affine in state and input; "
             "use method='integrate'"
         )
-    method = route(model, maneuver, metrics, method)["route"]  # the one resolution of "auto"
     split_values(model, maneuver, base_params)  # every base value present and valid
-    n = values.shape[0]
-    P, Am = variant_vectors(model, maneuver, base_params, param_names, values)
-    bad = no_equilibrium_mask(model, P)
-    out = np.full((n, len(metrics)), np.nan)
-    good = np.flatnonzero(~bad)
-    starts = list(range(0, good.size, chunk))
+    return values
+
+
+def _chunk_runner(model, man, base, metrics, method, PA, block, tol) -> Callable:
+    """``run(idx) -> (len(idx), len(metrics))``: the metrics of the variants ``idx`` (columns of
+    ``PA = (P, Amag)``) by the resolved ``method``."""
+    P, Am = PA
     U = None
-    if maneuver.is_road and method == "discrete":
-        u = road_signals(model, maneuver, base_params)(maneuver.time())
+    if man.is_road and method == "discrete":
+        u = road_signals(model, man, base)(man.time())
         U = np.stack([u[k] for k in ROAD_INPUTS], axis=1)
     rows = sorted({SIGNALS.index(METRICS[m][0]) for m in metrics if METRICS[m][1] != "wk_rms"})
+    where = {"final": 0, "peak_abs": 1, "min": 2}
 
-    def run(s: int) -> tuple[int, np.ndarray]:
-        idx = good[s : s + chunk]
-        if method == "discrete" and maneuver.is_road:
-            return s, _discrete_road_chunk(model, maneuver, P[:, idx], metrics, U)
+    def run(idx: np.ndarray) -> np.ndarray:
+        if method == "discrete" and man.is_road:
+            return _discrete_road_chunk(model, man, P[:, idx], metrics, U)
         if method == "discrete":
-            red = _discrete_chunk(model, maneuver, P[:, idx], Am[:, idx], rows, block)
+            red = _discrete_chunk(model, man, P[:, idx], Am[:, idx], rows, block)
             vals = np.empty((idx.size, len(metrics)))
             for j, m in enumerate(metrics):
-                _, how, _, _ = METRICS[m]
                 r = rows.index(SIGNALS.index(METRICS[m][0]))
-                vals[:, j] = red[{"final": 0, "peak_abs": 1, "min": 2}[how], :, r]
-            return s, vals
-        return s, _integrate_chunk(
-            model, maneuver, P[:, idx], Am[:, idx], metrics, tol, base_params, method == "compiled"
+                vals[:, j] = red[where[METRICS[m][1]], :, r]
+            return vals
+        return _integrate_chunk(
+            model, man, P[:, idx], Am[:, idx], metrics, tol, base, method == "compiled"
         )
 
-    def store(s: int, vals: np.ndarray) -> None:
-        idx = good[s : s + chunk]
-        out[idx] = vals
-        if progress is not None:
-            progress(idx.size)
-
-    if method == "discrete" and workers > 1 and len(starts) > 1:
-        with ThreadPoolExecutor(max_workers=workers) as pool:
-            for s, red in pool.map(run, starts):
-                store(s, red)
-    else:
-        for s in starts:
-            store(*run(s))
-    if bad.any() and progress is not None:
-        progress(int(bad.sum()))
-    return out
+    return run
 
 
 _VARY = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)=([^:]+):([^:]+):([0-9]+)(?::(lin|log))?$")
@@ -595,8 +647,10 @@ class Vary:
         return np.linspace(self.lo, self.hi, self.n)
 
 
-def parse_vary(text: str) -> Vary:
+def parse_vary(text: str, option: str = "--vary") -> Vary:
     """Parse ``NAME=LO:HI:N[:lin|log]`` (SI values, or pint unit strings such as ``50 N/mm``).
+
+    ``option`` names the option in the messages (``--vary``, ``ride --carpet``).
 
     Raises
     ------
@@ -606,7 +660,7 @@ def parse_vary(text: str) -> Vary:
     m = _VARY.match(text.strip())
     if not m:
         raise ParameterError(
-            f"bad --vary {text!r}; expected NAME=LO:HI:N[:lin|log], e.g. k=40e3:90e3:11"
+            f"bad {option} {text!r}; expected NAME=LO:HI:N[:lin|log], e.g. k=40e3:90e3:11"
         )
     name, lo, hi, n, spacing = m.groups()
     vals = []
@@ -614,17 +668,17 @@ def parse_vary(text: str) -> Vary:
         try:
             vals.append(float(s))
         except ValueError:
-            from .params import load_params  # noqa: PLC0415 - only for unit strings
+            from .params import ParameterSet  # noqa: PLC0415 - only for unit strings
 
             try:
-                vals.append(float(load_params(overrides=[f"{name}={s}"])[name]))
+                vals.append(float(ParameterSet({name: s})[name]))
             except ParameterError as exc:
-                raise ParameterError(f"bad --vary {text!r}: {exc}") from None
-    check_values(name, vals, f"bad --vary {text[:60]!r}")  # the validation of --set
+                raise ParameterError(f"bad {option} {text!r}: {exc}") from None
+    check_values(name, vals, f"bad {option} {text[:60]!r}")  # the validation of --set
     if len(n) > 9 or int(n) < 1:
-        raise ParameterError(f"bad --vary {text[:60]!r}: N must be between 1 and 999999999")
+        raise ParameterError(f"bad {option} {text[:60]!r}: N must be between 1 and 999999999")
     if spacing == "log" and (vals[0] <= 0 or vals[1] <= 0):
-        raise ParameterError(f"bad --vary {text!r}: log spacing needs positive bounds")
+        raise ParameterError(f"bad {option} {text!r}: log spacing needs positive bounds")
     return Vary(name, vals[0], vals[1], int(n), spacing or "lin")
 
 
@@ -664,6 +718,7 @@ def sweep(
 
     if not varies:
         raise ParameterError("give at least one --vary")
+    maneuver = batch(maneuver)
     names, pts, values = grid(varies)
     res = evaluate(model, base_params, names, values, maneuver, metrics, **kwargs)
     return dataset(
@@ -721,6 +776,7 @@ def dataset(
     """
     import xarray as xr
 
+    maneuver = batch(maneuver)
     shape = tuple(len(p) for p in pts)
     data = {
         m: (names, res[:, j].reshape(shape), {"units": METRICS[m][2], "long_name": METRICS[m][3]})
@@ -775,12 +831,19 @@ def save_dataset(ds, path: str | os.PathLike[str]) -> None:
 
     A dataset without provenance (``icsus_version``) gets :func:`icsus.formats.provenance`'s
     record (version, this process's command line) in the written file.
+
+    The file is built in memory and written by Python (:func:`icsus.io.atomic_write_bytes`):
+    HDF5 never writes to the destination's file system. Writing there directly, a full disk
+    failed HDF5's flush while closing; the file stayed open inside HDF5, which retried the
+    flush from h5py's ``__dealloc__`` and from its own shutdown at interpreter exit and crashed
+    the process (SIGSEGV, exit 139) after the right one-line error. Now a full disk is one
+    ``OSError`` of a plain write.
     """
     from .formats import provenance
-    from .io import atomic_path
+    from .io import atomic_write_bytes
 
     if "icsus_version" not in ds.attrs:
         ds = ds.assign_attrs({**provenance(), **ds.attrs})
+    data = bytes(ds.to_netcdf(engine=netcdf_engine()))  # an in-memory file image
     os.makedirs(os.path.dirname(os.path.abspath(os.fspath(path))), exist_ok=True)
-    with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, engine=netcdf_engine())
+    atomic_write_bytes(path, data)
