@@ -297,9 +297,9 @@ def response(
         ``t`` [s] and every signal of :data:`icsus.metrics.SIGNALS` (SI), then the metrics
         (``peak_abs_theta``, ``min_R1``, ...).
     """
-    from .trajectory import run_start, split_values, trajectory_function
     from .metrics import METRICS, SIGNALS, metric_values
     from .numeric import native_stderr_silenced
+    from .trajectory import run_start, split_values, trajectory_function
 
     man = _grid_maneuver(name)
     key = (model.name, model.kinematics, model.wheels, name)
@@ -344,8 +344,8 @@ def _modal_sensitivity(sens, metric: str, names: Sequence[str]):
 
 
 def _response_sensitivity(model: Model, ps: ParameterSet, metric: str, names: Sequence[str]):
-    from .trajectory import default_names
     from .sensitivity import sensitivity
+    from .trajectory import default_names
 
     man_name, m = metric.split()
     man = _grid_maneuver(man_name)
@@ -385,11 +385,11 @@ def analyse(
     SimulationError
         A response could not be integrated.
     """
-    from .trajectory import start_inputs
     from .linear import frf, linearize
     from .modes import mode_sensitivities, modes
     from .numeric import parameter_vector as model_vector
     from .ride import ride_spectral
+    from .trajectory import start_inputs
 
     if metric not in metric_names(model):
         raise ParameterError(
