@@ -67,6 +67,7 @@ LAYER_MAP: dict[str, tuple[str, str]] = {
     "thesis_figures": ("analysis", "analysis"),
     "bench": ("analysis", "analysis"),
     "mjcf": ("analysis", "export"),
+    "explore": ("analysis", ""),  # the explorer: ipywidgets over the analyses (bench times it)
     # interface: the report, the command line, the package's re-exports
     "": ("interface", ""),
     "__main__": ("interface", ""),

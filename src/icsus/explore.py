@@ -354,6 +354,35 @@ def _response_sensitivity(model: Model, ps: ParameterSet, metric: str, names: Se
     return s.value, dict(s.gradient)
 
 
+def _responses(model: Model, params: ParameterSet, notes: dict[str, str]) -> dict[str, dict]:
+    """:func:`response` of every manoeuvre of :data:`RESPONSES`; one that cannot be integrated
+    (a divergent exact model) and a pitch past :data:`SMALL_ANGLE_DEG` in the linear
+    kinematics are written to ``notes``."""
+    from .numeric import parameter_vector
+    from .trajectory import start_inputs
+
+    out = {}
+    level = None  # the start of every manoeuvre that begins at rest on a level road
+    for name in RESPONSES:
+        man = _grid_maneuver(name)
+        flat = not man.is_road or not any(_road_start(model, man, params).values())
+        if flat and level is None:
+            level = start_inputs(model, parameter_vector(model, params))
+        try:
+            out[name] = response(model, params, name, level if flat else None)
+        except SimulationError as exc:  # e.g. a divergent exact model: the others still show
+            notes[f"response {name}"] = _one_line(exc)
+    big = {n: math.degrees(r["peak_abs_theta"]) for n, r in out.items()}
+    big = {n: v for n, v in big.items() if v > SMALL_ANGLE_DEG}
+    if big and model.kinematics == "linear":
+        notes["responses"] = (
+            "pitch reaches "
+            + ", ".join(f"{v:.3g} deg under {n}" for n, v in big.items())
+            + f": beyond the small angles (about {SMALL_ANGLE_DEG:g} deg) the linear kinematics assume"
+        )
+    return out
+
+
 def analyse(
     model: Model,
     params: ParameterSet,
@@ -387,9 +416,7 @@ def analyse(
     """
     from .linear import frf, linearize
     from .modes import mode_sensitivities, modes
-    from .numeric import parameter_vector as model_vector
     from .ride import ride_spectral
-    from .trajectory import start_inputs
 
     if metric not in metric_names(model):
         raise ParameterError(
@@ -415,25 +442,7 @@ def analyse(
         ride = ride_spectral(model, params, road_class, float(speed))  # icsus ride
     except IcsusError as exc:
         ride, notes["ride"] = None, _one_line(exc)
-    responses = {}
-    level = None  # the start of every manoeuvre that begins at rest on a level road
-    for name in RESPONSES:
-        man = _grid_maneuver(name)
-        flat = not man.is_road or not any(_road_start(model, man, params).values())
-        if flat and level is None:
-            level = start_inputs(model, model_vector(model, params))
-        try:
-            responses[name] = response(model, params, name, level if flat else None)
-        except SimulationError as exc:  # e.g. a divergent exact model: the others still show
-            notes[f"response {name}"] = _one_line(exc)
-    big = {n: math.degrees(r["peak_abs_theta"]) for n, r in responses.items()}
-    big = {n: v for n, v in big.items() if v > SMALL_ANGLE_DEG}
-    if big and model.kinematics == "linear":
-        notes["responses"] = (
-            "pitch reaches "
-            + ", ".join(f"{v:.3g} deg under {n}" for n, v in big.items())
-            + f": beyond the small angles (about {SMALL_ANGLE_DEG:g} deg) the linear kinematics assume"
-        )
+    responses = _responses(model, params, notes)
     elast = {n: (float(params[n]) / value * g if value != 0 else math.nan) for n, g in grad.items()}
     return LayoutResult(model, res, fr, ride, responses, metric, value, elast, grad, notes)
 
@@ -654,8 +663,9 @@ def tornado_figure(result: LayoutResult, top: int = 10) -> str:
 def _load(
     params: str | ParameterSet, required: Sequence[str], drive: str | None, overrides: Sequence[str]
 ):
-    """The set and its label, through the loader of ``--params``/``--set``/``--drive``."""
-    from .cli.common import load_param_spec
+    """The set and its label: a built-in name or a file, by the rule of ``--params``
+    (:func:`icsus.params.is_file_spec`), then the ``--set`` strings and ``--drive``."""
+    from .params import builtin_names, is_file_spec, load_params
 
     if isinstance(params, ParameterSet):
         if overrides or drive:
@@ -667,8 +677,31 @@ def _load(
         raise ParameterError(
             f"params {params!r}: give a built-in set name, a file or a ParameterSet"
         )
+    kw = {"overrides": list(overrides) or None, "required": list(required), "drive": drive}
     label = "; ".join([params, *(f"--set {o}" for o in overrides)])
-    return load_param_spec(params, list(overrides), list(required), drive), label
+    if is_file_spec(params):
+        return load_params(params, **kw), label
+    if params not in builtin_names():
+        raise ParameterError(
+            f"params {params!r} is not a built-in set ({', '.join(builtin_names())}); a file is "
+            "named as a path or with a .toml/.json suffix"
+        )
+    return load_params(builtin=params, **kw), label
+
+
+def _si(name: str, value: Any) -> float:
+    """A value of ``set`` as a checked SI float: a number (SI, radians) or a quantity string
+    (``"150 N/mm"``), read by the one quantity parser and checked by the one validation."""
+    from .params import quantity_to_si
+
+    if isinstance(value, str):
+        x = quantity_to_si(name, value, PARAMETER_SPECS[name].unit, "set")
+    elif isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
+        x = float(value)
+    else:
+        raise ParameterError(f"set: {name}: expected a number or a quantity string, got {value!r}")
+    check_values(name, x, "set")
+    return x
 
 
 def _modes(model: Model, params: ParameterSet):
@@ -783,8 +816,6 @@ class Explorer:
         the models refuse (no static equilibrium, overlapping sprockets...) sets :attr:`error`
         to the one-line reason and keeps the last good results.
         """
-        from .params import _convert  # the one conversion of --set strings
-
         new = {}
         for name, v in values.items():
             if name not in self.sliders:
@@ -794,9 +825,7 @@ class Explorer:
                         f"(sliders: {', '.join(self.sliders)})"
                     )
                 raise ParameterError(f"unknown parameter {name!r}")
-            x = _convert(name, v, "set")
-            check_values(name, x, "set")
-            new[name] = x
+            new[name] = _si(name, v)
         self._values.update(new)
         self._sync_sliders(new)
         self._update()
@@ -912,7 +941,8 @@ class Explorer:
 
     # ---- widgets ------------------------------------------------------------------------
 
-    def _build_widgets(self) -> None:
+    def _build_sliders(self):
+        """One FloatSlider per :class:`SliderSpec` (its ends the spec's), in accordion groups."""
         import ipywidgets as w
 
         self._w_sliders: dict[str, Any] = {}
@@ -935,13 +965,15 @@ class Explorer:
             self._w_sliders[s.name] = sl
             unit = w.HTML(f"<span title='{_esc(s.description)}'>{_esc(s.unit)}</span>")
             groups.setdefault(s.group, []).append(w.HBox([sl, unit]))
-        boxes = [w.VBox(rows) for rows in groups.values()]
-        acc = w.Accordion(children=boxes, titles=tuple(groups))
-        acc.selected_index = (
-            list(groups).index("springs and dampers (wheel rates)")
-            if ("springs and dampers (wheel rates)" in groups)
-            else 0
-        )
+        acc = w.Accordion(children=[w.VBox(rows) for rows in groups.values()], titles=tuple(groups))
+        springs = "springs and dampers (wheel rates)"
+        acc.selected_index = list(groups).index(springs) if springs in groups else 0
+        return acc
+
+    def _build_widgets(self) -> None:
+        import ipywidgets as w
+
+        acc = self._build_sliders()
         self._w_road = w.Dropdown(
             options=list("ABCDEFGH"), value=self.road_class, description="ISO 8608"
         )
@@ -959,18 +991,16 @@ class Explorer:
         )
         for c in (self._w_road, self._w_speed, self._w_metric, self._w_compare):
             c.observe(self._on_control, names="value")
-        self._w_status = w.HTML()
-        self._w_status.add_class("icsus-status")
-        self._w_modes = w.HTML()
-        self._w_modes.add_class("icsus-modes")
-        self._w_ride = w.HTML()
-        self._w_ride.add_class("icsus-ride")
-        self._w_frf = w.HTML()
-        self._w_frf.add_class("icsus-frf")
-        self._w_resp = w.HTML()
-        self._w_resp.add_class("icsus-responses")
-        self._w_tornado = w.HTML()
-        self._w_tornado.add_class("icsus-tornado")
+        for attr, css in (
+            ("status", "status"),
+            ("modes", "modes"),
+            ("ride", "ride"),
+            ("frf", "frf"),
+            ("resp", "responses"),
+            ("tornado", "tornado"),
+        ):  # the page's outputs, each with a CSS class the browser test finds it by
+            setattr(self, f"_w_{attr}", w.HTML())
+            getattr(self, f"_w_{attr}").add_class(f"icsus-{css}")
         self._w_path = w.Text(value=self._save_to, description="file")
         self._w_force = w.Checkbox(value=False, description="replace", indent=False)
         self._w_save = w.Button(
