@@ -189,6 +189,19 @@ def test_a_response_that_cannot_be_integrated_is_a_note_not_a_refusal(capfd):
     assert "Function trajectory" not in capfd.readouterr().err  # CasADi's dump is kept quiet
 
 
+def test_a_ride_figure_icsus_ride_does_not_report_is_shown_with_its_reason():
+    from icsus.ride import ride_spectral
+
+    ex = explore.Explorer(params="sport", model="conventional")  # rigid wheels
+    rd = ride_spectral(icsus.model("conventional"), builtin("sport"), "C", 20.0)
+    missing = [k for k, v in rd.rms.items() if not math.isfinite(v)]
+    html = ex._w_ride.value
+    for k in missing:
+        if k in ("R1_dlc", "R2_dlc"):
+            assert "not reported" in html and "nan" not in html
+    assert f"{rd.rms['seat_wk_accel']:.4g}" in html
+
+
 def test_bad_input_is_refused_in_one_line():
     ex = explore.Explorer(params="sport", model="conventional")
     with pytest.raises(ParameterError, match="non-physical"):

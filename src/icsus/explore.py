@@ -1146,20 +1146,31 @@ def _modes_html(results: Mapping[str, LayoutResult]) -> str:
 def _ride_html(results: Mapping[str, LayoutResult], road_class: str, speed: float) -> str:
     cols = ("seat_wk_accel", "seat_wd_accel_x", "R1_dlc", "R2_dlc", "travel1", "travel2")
     head = "<tr><th>layout</th>" + "".join(f"<th>{c}</th>" for c in cols) + "</tr>"
-    rows = []
+    rows, why = [], []
     for name, r in results.items():
         if r.ride is None:
             rows.append(
                 f"<tr><td>{_esc(name)}</td><td colspan='{len(cols)}'>{_esc(r.notes.get('ride', ''))}</td></tr>"
             )
             continue
-        rows.append(
-            f"<tr><td>{_esc(name)}</td>"
-            + "".join(f"<td>{r.ride.rms[c]:.4g}</td>" for c in cols)
-            + "</tr>"
-        )
+        # a figure icsus ride does not report (not converged in the band, or unbounded) is
+        # shown as such, with its reason
+        reasons = {**getattr(r.ride, "refused", {}), **r.ride.infinite}
+        cells = []
+        for c in cols:
+            v = r.ride.rms.get(c, math.nan)
+            if math.isfinite(v):
+                cells.append(f"<td>{v:.4g}</td>")
+            else:
+                text = "inf" if math.isinf(v) else "-"
+                cells.append(f"<td title='{_esc(reasons.get(c, ''))}'>{text}</td>")
+        rows.append(f"<tr><td>{_esc(name)}</td>{''.join(cells)}</tr>")
+        shown = [c for c in cols if c in reasons]
+        if shown:
+            why.append(f"{name}: {', '.join(shown)} not reported: {reasons[shown[0]]}")
+    notes = "".join(f"<br><small>{_esc(t)}</small>" for t in why)
     return (
         f"<b>ride</b> on ISO 8608 class {_esc(road_class)} at {speed:g} m/s (RMS; m/s², 1, m; "
         "as icsus ride)"
-        f"<table class='icsus-ride-table' border='1' style='border-collapse:collapse;font-size:90%'>{head}{''.join(rows)}</table>"
+        f"<table class='icsus-ride-table' border='1' style='border-collapse:collapse;font-size:90%'>{head}{''.join(rows)}</table>{notes}"
     )
