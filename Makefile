@@ -38,14 +38,17 @@ format: $(STAMP)
 # tests run on both cores of the 2-core machines (pytest-xdist); TEST_WORKERS=0 runs them in one process
 TEST_WORKERS ?= 2
 
-## test: the whole suite: drift check, lint, every test (slow ones too) but the deep cross-checks
+## test: the whole suite: drift check, lint, every test (slow ones too) but the deep cross-checks;
+## the tests read the derivation check-derived left in the derive cache (no second derivation)
 test: $(STAMP) check-derived lint
 	$(PY) -m pytest -q -n $(TEST_WORKERS) -m "not deep"
 
+## test-fast: the inner loop (no slow tests, no deep ones)
 test-fast: $(STAMP)
 	$(PY) -m pytest -q -n $(TEST_WORKERS) -m "not slow and not deep"
 
-## test-deep: the Lagrange cross-checks of the layouts make test leaves to hybrid (about 10 min)
+## test-deep: the symbolic forms of the Lagrange cross-checks (make test checks them at random
+## points in 50-digit arithmetic) and the exact Lagrangian of every layout; CI runs it after make test
 test-deep: $(STAMP)
 	$(PY) -m pytest -q -n $(TEST_WORKERS) -m deep
 

@@ -41,6 +41,13 @@ def compare(fresh: Path, committed: Path) -> list[str]:
     return problems
 
 
+def derived_tree() -> Path:
+    """The tree ``derivation/`` writes, from the derive cache (derived when it holds none)."""
+    from .cache import entry
+
+    return entry().generated
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     fresh_derivation = "--no-cache" in argv
@@ -54,9 +61,7 @@ def main(argv: list[str] | None = None) -> int:
             generate(fresh)
             problems = compare(fresh, committed)
     else:
-        from .cache import entry
-
-        problems = compare(entry().generated, committed)
+        problems = compare(derived_tree(), committed)
     if problems:
         print("\n".join(problems))
         print(f"check-derived: {committed}/ differs from what derivation/ writes. Fix: make derive")

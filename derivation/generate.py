@@ -636,6 +636,7 @@ def generate(outdir: Path) -> list[Path]:
 
 
 #: Worker processes of :func:`derive` (default: up to two cores); ``1`` derives in this process.
+#: The work comes in two groups (:func:`_tasks`), so more than two workers do not pay.
 JOBS_ENV = "ICSUS_DERIVE_JOBS"
 
 
@@ -652,18 +653,23 @@ def _jobs() -> int:
     return max(1, min(2, os.cpu_count() or 1))
 
 
-def _tasks() -> list[tuple[str, object]]:
-    """The independent pieces of a derivation, the costliest first (for the process pool)."""
+def _tasks() -> list[list[tuple[str, object]]]:
+    """The independent pieces of a derivation in two groups of about equal cost, one per worker.
+
+    The exact rigid-wheel models and the linearization share the geometric stiffness (computed
+    once per process), so they go together; the exact tyred models share the tyred linear
+    equivalent; the linear models of a wheel model share their stages.
+    """
     models = sorted(REGISTRY)
-    heavy = [k for k in models if k[1] == "exact"]
+    exact_rigid = [("model", k) for k in models if k[1:] == ("exact", "rigid")]
+    exact_tyred = [("model", k) for k in models if k[1:] == ("exact", "tyred")]
+    linear_rigid = [("model", k) for k in models if k[1:] == ("linear", "rigid")]
+    linear_tyred = [("model", k) for k in models if k[1:] == ("linear", "tyred")]
+    steer = [("steering", name) for name in sorted(steering.LAYOUTS)]
+    first = [*exact_rigid, ("linearization", None), ("verify", None), *linear_rigid]
     return [
-        *[("model", k) for k in heavy],
-        ("verify", None),
-        *[("steering", name) for name in sorted(steering.LAYOUTS)],
-        ("linearization", None),
-        *[("model", k) for k in models if k not in heavy],
-        ("drive", None),
-        ("readings", None),
+        [*first, ("drive", None), ("readings", None)],
+        [*exact_tyred, *steer, *linear_tyred],
     ]
 
 
@@ -690,22 +696,28 @@ def _run(task: tuple[str, object]):
     raise ValueError(f"unknown derivation task {kind!r}")
 
 
-def _run_all(tasks: list[tuple[str, object]]) -> dict:
-    jobs = min(_jobs(), len(tasks))
-    if jobs == 1:
-        return {t: _run(t) for t in tasks}
+def _run_group(group: list[tuple[str, object]]) -> dict:
+    return {t: _run(t) for t in group}
+
+
+def _run_all(groups: list[list[tuple[str, object]]]) -> dict:
+    """Every piece's result; the groups run in parallel worker processes when there are cores."""
+    if _jobs() == 1:
+        return {t: r for g in groups for t, r in _run_group(g).items()}
     ctx = multiprocessing.get_context("fork")
+    jobs = min(_jobs(), len(groups))
     with concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
-        futures = {t: pool.submit(_run, t) for t in tasks}
-        return {t: f.result() for t, f in futures.items()}
+        futures = [pool.submit(_run_group, g) for g in groups]
+        return {t: r for f in futures for t, r in f.result().items()}
 
 
 def derive(outdir: Path) -> Derived:
     """Derive every model and write the generated tree into ``outdir`` (no cache).
 
     The pieces (each model, each steering layout, the verification, the drive ratios, the
-    readings) are independent and run in up to :func:`_jobs` worker processes; the parent writes
-    every file in a fixed order from their results, so the bytes do not depend on the pool.
+    readings) are independent; their two groups (:func:`_tasks`) run in two worker processes
+    unless :func:`_jobs` is 1. The parent writes every file in a fixed order from their results,
+    so the bytes do not depend on the pool.
     """
     outdir.mkdir(parents=True, exist_ok=True)
     done = _run_all(_tasks())

@@ -25,6 +25,7 @@ import sympy as sp
 from sympy.physics import mechanics as me
 
 from . import free_bodies, kinematics
+from .algebra import linear_root
 from .elements import MOUNTS
 from .symbols import S
 
@@ -198,12 +199,14 @@ def derive(
     sub |= {zr1.diff(t): S.zr1dot, zr2.diff(t): S.zr2dot}
     sub2 = {qi: s_ for qi, s_ in zip(q[1:], qs, strict=True)} | {zr1: S.zr1, zr2: S.zr2}
     sub2[X] = sp.Symbol("X", real=True)
-    res = eom[1:, :].subs(sub).subs(sub2)
+    # xreplace: the dynamic symbols and their derivatives are replaced structurally (the highest
+    # derivative matches first), the same as subs and far cheaper on these expressions
+    res = eom[1:, :].xreplace(sub).xreplace(sub2)
     if tyred:  # the surge row gives the machine's acceleration; it drives the other rows
-        (xdd,) = sp.solve(eom[0, 0].subs(sub).subs(sub2), Xdd)
+        xdd = linear_root(eom[0, 0].xreplace(sub).xreplace(sub2), Xdd)
         if xdd.has(*qdds):
             raise RuntimeError("heave/pitch accelerations enter the surge balance")
-        res = res.subs(Xdd, xdd)
+        res = res.xreplace({Xdd: xdd})
     if res.has(Xdd):
         raise RuntimeError("surge couples into the heave/pitch equations")
     rest = {s_: 0 for s_ in (*qs, *qds, *qdds)} | {
@@ -215,7 +218,7 @@ def derive(
         S.Fb1: 0,
         S.Fb2: 0,
     }
-    static_eqs = list(res.subs(rest))
+    static_eqs = list(res.xreplace({k: sp.S.Zero for k in rest}))
     pitch_row = static_eqs.pop(1)  # theta row
     if len(unknowns) == len(static_eqs) + 1:  # two preloads: pitch is solvable too
         static_eqs.append(pitch_row)
@@ -224,12 +227,12 @@ def derive(
     if Amat.rank() != len(unknowns):
         raise RuntimeError("the Lagrange route's static equilibrium is not unique")
     statics = dict(zip(unknowns, Amat.LUsolve(bvec), strict=True))
-    residual_moment = sp.S.Zero if pitch_row is None else pitch_row.subs(statics)
+    residual_moment = sp.S.Zero if pitch_row is None else pitch_row.xreplace(statics)
     return LagrangeModel(
         coordinates=tuple(qs),
         velocities=tuple(qds),
         accelerations=tuple(qdds),
-        residual=res.subs(statics),
+        residual=res.xreplace(statics),
         statics=statics,
         residual_moment=residual_moment,
     )

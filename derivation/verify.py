@@ -16,6 +16,7 @@ an error enters versus where it is inherited).
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import sympy as sp
@@ -332,12 +333,18 @@ def _zero(e: sp.Expr) -> bool:
     angles, which ``cancel`` treats as independent generators; that is exact for these forms and far
     cheaper than ``simplify`` (whose trig search took minutes)."""
     e = sp.expand(e)
-    return e == 0 or sp.cancel(e) == 0
+    return e == 0 or _cancelled(e) == 0
+
+
+@functools.lru_cache(maxsize=256)
+def _cancelled(e: sp.Expr) -> sp.Expr:
+    return sp.cancel(e)
 
 
 def _tidy(e: sp.Expr) -> sp.Expr:
-    """The residual as one cancelled fraction (factoring it for display cost more than the check)."""
-    return sp.cancel(e)
+    """The residual as one cancelled fraction: the form the zero test computed (no second pass,
+    no factoring for display)."""
+    return _cancelled(sp.expand(e))
 
 
 def _fmt_subs(sub: dict) -> str:

@@ -322,11 +322,9 @@ def test_drift_check_fails_with_diff_and_fix(tmp_path, monkeypatch, capsys):
     shutil.copytree(ROOT / "generated", committed)
     f = committed / TARGET
     f.write_text(f.read_text().replace("ca.cos", "ca.sin", 1))
-    # the generator itself is exercised by the slow test in test_generated.py; here the committed
-    # tree stands in for a fresh generation so the check's reporting is tested quickly
-    monkeypatch.setattr(
-        check_derived, "generate", lambda out: shutil.copytree(ROOT / "generated", out)
-    )
+    # the derivation itself is the derive cache's (tests/test_determinism.py plants a source
+    # edit); here the committed tree stands in for it so the check's reporting is tested quickly
+    monkeypatch.setattr(check_derived, "derived_tree", lambda: ROOT / "generated")
     assert check_derived.main([str(committed)]) == 1
     out = capsys.readouterr().out
     assert f"--- generated/{TARGET} (committed)" in out
