@@ -16,8 +16,9 @@ import pytest
 import sympy as sp
 
 import icsus
-from derivation import chain_drive, family, free_bodies
+from derivation import chain_drive, free_bodies
 from derivation.symbols import S
+from tests import _derived
 
 NAMES = ("r2", "h2", "rho2", "xs2", "zs2", "rs1", "rs2", "H", "L1", "L2")
 
@@ -112,7 +113,7 @@ def test_shaft_is_the_zero_case_of_the_chain_symbolically():
     assert sp.simplify(chain - shaft) != 0  # the chain does change it
     # in every corrected linear model (the rigid ones: spring force F2 as in free_bodies)
     for lay in ("interconnected", "conventional", "hybrid"):
-        spec = family.spec(lay, "linear", "rigid")
+        spec = _derived.spec(lay, "linear", "rigid")
         drive = sp.diff(spec.outputs["R2"], S.Ft2)
         assert sp.simplify(drive.subs(SHAFT) - sp.diff(shaft, S.Ft2)) == 0, lay
 

@@ -8,8 +8,9 @@ import pytest
 import sympy as sp
 
 import icsus
-from derivation import chain_drive, exact, family, free_bodies
+from derivation import chain_drive, exact, free_bodies
 from derivation.symbols import S
+from tests import _derived
 from tests._family_points import exact_point, linear_point
 
 
@@ -30,7 +31,7 @@ def test_anti_dive_and_anti_squat_terms_are_derived_from_the_free_bodies():
     assert sp.simplify(chain.subs(shaft) - S.h2 / S.r2) == 0
     assert sp.simplify(chain - S.h2 / S.r2) != 0
     for lay in ("interconnected", "conventional", "hybrid"):
-        spec = family.spec(lay, "linear", "rigid")
+        spec = _derived.spec(lay, "linear", "rigid")
         R1o, R2o = spec.outputs["R1"], spec.outputs["R2"]
         assert sp.simplify(sp.diff(R1o, S.Fb1) - S.h1 / S.r1) == 0
         assert sp.simplify(sp.diff(R2o, S.Ft2) - chain) == 0
@@ -45,7 +46,10 @@ def _sub(spec, vals):
 
 @pytest.mark.parametrize("wheels", ["rigid", "tyred"])
 def test_conventional_is_hybrid_without_interconnection_symbolically(wheels):
-    hy, co = family.spec("hybrid", "linear", wheels), family.spec("conventional", "linear", wheels)
+    hy, co = (
+        _derived.spec("hybrid", "linear", wheels),
+        _derived.spec("conventional", "linear", wheels),
+    )
     a, b = _sub(hy, {S.k: 0, S.c: 0}), _sub(co, {})
     for x, y in zip(a, b, strict=True):
         assert sp.simplify(x - y) == sp.zeros(*x.shape)
@@ -54,8 +58,8 @@ def test_conventional_is_hybrid_without_interconnection_symbolically(wheels):
 @pytest.mark.slow
 @pytest.mark.parametrize("wheels", ["rigid", "tyred"])
 def test_interconnected_is_hybrid_without_independent_springs_symbolically(wheels):
-    hy = family.spec("hybrid", "linear", wheels)
-    ic = family.spec("interconnected", "linear", wheels)
+    hy = _derived.spec("hybrid", "linear", wheels)
+    ic = _derived.spec("interconnected", "linear", wheels)
     cond = {S.d2: S.d1 * S.L1 * S.r2 / (S.L2 * S.r1)}  # the equilibrium condition
     zero = {S.k1: 0, S.c1: 0, S.k2: 0, S.c2: 0}
     a, b = _sub(hy, zero | cond), _sub(ic, cond)
@@ -192,7 +196,7 @@ def test_exact_linearization_is_linear_model_plus_geometric_stiffness(layout):
     contact moves horizontally (dX_C1 = -l1 sin(alpha1) dalpha1 + zp1 dtheta). The linear model holds
     r_i and L_i fixed, so it lacks exactly these terms.
     """
-    ex, li = family.spec(layout, "exact", "rigid"), family.spec(layout, "linear", "rigid")
+    ex, li = _derived.spec(layout, "exact", "rigid"), _derived.spec(layout, "linear", "rigid")
     Ae, Be = _linearization(ex)
     Al, Bl = _linearization(li)
     c1, c2 = sp.symbols("c_1 c_2", positive=True)  # cos(alpha_i) at the reference

@@ -12,7 +12,9 @@ import sympy as sp
 import icsus
 from derivation import emit_casadi, generate
 from derivation.check_derived import compare
+from tests import _derived as derived
 from tests._family_points import chain_point
+from tests.conftest import ROOT
 
 MODELS = sorted(generate.REGISTRY)
 #: The same, with the exact-kinematics models marked slow (symbolic comparisons take seconds).
@@ -68,7 +70,7 @@ def _random_point(spec, rng):
 
 @pytest.mark.parametrize("key", MODELS, ids=["/".join(k) for k in MODELS])
 def test_casadi_equals_derivation(key):
-    spec = generate.REGISTRY[key]()
+    spec = derived.spec(*key)
     m = icsus.model(*key)
     assert m.parameter_names == tuple(s.name for s in spec.parameters)
     assert m.state_names == tuple(s.name for s in spec.states)
@@ -97,7 +99,7 @@ def test_casadi_equals_derivation(key):
 @pytest.mark.parametrize("key", MODELS_EXACT_SLOW)
 def test_lambdified_equals_exact_sympy(key):
     """sympy's lambdify of the derived expressions against exact rational evaluation."""
-    spec = generate.REGISTRY[key]()
+    spec = derived.spec(*key)
     args = (*spec.states, *spec.inputs, *spec.parameters)
     f = sp.lambdify(args, list(spec.xdot), "numpy")
     rng = np.random.default_rng(7)
@@ -112,7 +114,7 @@ def test_lambdified_equals_exact_sympy(key):
 
 
 def test_jacobians_by_ad_match_symbolic():
-    spec = generate.REGISTRY[("interconnected", "linear", "rigid")]()
+    spec = derived.spec("interconnected", "linear", "rigid")
     m = icsus.model("interconnected")
     x, u, p = ca.SX.sym("x", m.nx), ca.SX.sym("u", m.nu), ca.SX.sym("p", m.np)
     jac = ca.Function("J", [x, u, p], [ca.jacobian(m.ode(x, u, p), x)])
@@ -170,18 +172,17 @@ def test_emitter_translates_supported_constructs_faithfully():
 
 
 def test_emission_is_deterministic():
-    spec = generate.REGISTRY[("hybrid", "linear", "rigid")]()
+    spec = derived.spec("hybrid", "linear", "rigid")
     v = generate.versions()
     assert generate.model_module(spec, "linear", "rigid", v) == generate.model_module(
         spec, "linear", "rigid", v
     )
 
 
-@pytest.mark.slow
-def test_drift_check_catches_hand_edit(tmp_path):
+def test_drift_check_catches_hand_edit(tmp_path, derived_entry):
+    """The drift check on a copy of the session's derived tree: a hand edit and a stray file."""
+    fresh = derived_entry.generated
     committed = tmp_path / "committed"
-    fresh = tmp_path / "fresh"
-    generate.generate(fresh)
     shutil.copytree(fresh, committed)
     assert compare(fresh, committed) == []
     target = committed / "interconnected__linear__rigid.py"
@@ -192,6 +193,13 @@ def test_drift_check_catches_hand_edit(tmp_path):
     )
     (committed / "stray.py").write_text("x = 1\n")
     assert any("stray.py" in p for p in compare(fresh, committed))
+    (committed / "MODELS.md").unlink()
+    assert any("missing from" in p and "MODELS.md" in p for p in compare(fresh, committed))
+
+
+def test_the_repository_tree_is_the_derived_one(derived_entry):
+    """What make check-derived checks, inside the suite: generated/ is the session's derivation."""
+    assert compare(derived_entry.generated, ROOT / "generated") == []
 
 
 def test_loader_rejects_hand_edited_module(tmp_path, monkeypatch):

@@ -1,17 +1,84 @@
-"""The force/moment route agrees with Lagrange's equations (sympy.physics.mechanics), or says why not."""
+"""The force/moment route agrees with Lagrange's equations (sympy.physics.mechanics), or says why not.
+
+Identities are checked at seeded random points in 50-digit arithmetic (mpmath), where a wrong
+term shows as a difference of order one against rounding of order 1e-45; the symbolic forms of
+the same identities (``simplify(a - b) == 0``) carry the ``deep`` marker (``make test-deep``).
+The force route's specs are the session's derivation (the derive cache); each Lagrange
+derivation is done once per test process.
+"""
 
 from __future__ import annotations
 
+import functools
+
+import mpmath
 import numpy as np
 import pytest
 import sympy as sp
 
-from derivation import family, mechanics
-from derivation.free_bodies import LAYOUTS
+from derivation import mechanics
+from derivation.layouts import LAYOUTS
 from derivation.symbols import S
+from tests import _derived
 from tests._family_points import exact_point, linear_point
 
+DPS = 50
+ALL_CASES = [
+    (lay, w) for lay in ("interconnected", "conventional", "hybrid") for w in ("rigid", "tyred")
+]
+
+
+@functools.cache
+def lagrange(layout: str, kinematics: str, wheels: str) -> mechanics.LagrangeModel:
+    return mechanics.derive(LAYOUTS[layout], kinematics, wheels)
+
+
+def at_points(mat: sp.Matrix, points: list[dict]) -> list[np.ndarray]:
+    """``mat`` evaluated at each point in 50-digit arithmetic (entries as mpmath numbers)."""
+    mat = sp.Matrix(mat)
+    args = sorted(mat.free_symbols, key=str)
+    f = sp.lambdify(args, mat, "mpmath")
+    out = []
+    with mpmath.workdps(DPS):
+        for vals in points:
+            missing = [a for a in args if a not in vals]
+            assert not missing, missing
+            out.append(np.array(f(*[mpmath.mpf(vals[a]) for a in args]).tolist(), dtype=object))
+    return out
+
+
+def assert_zero_at(mat: sp.Matrix, points: list[dict], scale: sp.Matrix | None = None, what=""):
+    """Every entry of ``mat`` vanishes at the points to 1e-35 relative to ``scale``'s entries."""
+    vals = at_points(mat, points)
+    refs = at_points(scale, points) if scale is not None else [None] * len(points)
+    for v, r in zip(vals, refs, strict=True):
+        big = max([abs(x) for x in (r.ravel() if r is not None else v.ravel())] + [mpmath.mpf(1)])
+        worst = max(abs(x) for x in v.ravel()) if v.size else 0
+        assert worst <= mpmath.mpf(10) ** -35 * big, f"{what}: {mpmath.nstr(worst, 5)}"
+
+
+def assert_nonzero_at(mat: sp.Matrix, points: list[dict], what=""):
+    for v in at_points(mat, points):
+        assert max(abs(x) for x in v.ravel()) > mpmath.mpf(10) ** -6, what
+
+
+def linear_points(n: int, seed: int, conservative: bool) -> list[dict]:
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        v = linear_point(rng)
+        if conservative:
+            v[S.r1] = v[S.l1] * np.cos(v[S.alpha1])
+            v[S.r2] = v[S.l2] * np.cos(v[S.alpha2])
+        v |= {s: rng.normal(scale=0.05) for s in (*STATE_LIKE, *INPUTS)}
+        out.append(v)
+    return out
+
+
 INPUTS = (S.Ft2, S.Fb1, S.Fb2, S.zr1, S.zr2, S.zr1dot, S.zr2dot)
+STATE_LIKE = tuple(
+    getattr(S, n + d) for n in ("y", "theta", "z1", "z2") for d in ("", "dot", "ddot")
+)
 
 
 def force_residual(spec, tyred: bool):
@@ -25,54 +92,73 @@ def force_residual(spec, tyred: bool):
 
 
 def matrices(res, coords, vels, accs):
-    rest = {s: 0 for s in (*coords, *vels, *accs, *INPUTS)}
+    """Residual at rest and its Jacobians there (``xreplace``: plain symbols set to zero, far
+    cheaper than ``subs`` on these expressions and the same result)."""
+    rest = {s: sp.S.Zero for s in (*coords, *vels, *accs, *INPUTS)}
+    res = sp.Matrix(res)
     return {
-        "rest": res.subs(rest),
-        "M": res.jacobian(sp.Matrix(accs)).subs(rest),
-        "K": res.jacobian(sp.Matrix(coords)).subs(rest),
-        "C": res.jacobian(sp.Matrix(vels)).subs(rest),
-        "B": res.jacobian(sp.Matrix(INPUTS)).subs(rest),
+        "rest": res.xreplace(rest),
+        "M": res.jacobian(sp.Matrix(accs)).xreplace(rest),
+        "K": res.jacobian(sp.Matrix(coords)).xreplace(rest),
+        "C": res.jacobian(sp.Matrix(vels)).xreplace(rest),
+        "B": res.jacobian(sp.Matrix(INPUTS)).xreplace(rest),
     }
 
 
-def _cases():
-    """Every layout and wheel model; make test runs hybrid (it has all three springs), the rest
-    are ``deep`` (make test-deep): since the chain pull entered, the set costs about 10 min."""
-    return [
-        pytest.param(lay, w, marks=() if lay == "hybrid" else pytest.mark.deep)
-        for lay in ("interconnected", "conventional", "hybrid")
-        for w in ("rigid", "tyred")
-    ]
+def _lin_matrices(layout: str, wheels: str, conservative: bool):
+    tyred = wheels == "tyred"
+    lag = lagrange(layout, "linear", wheels)
+    spec = _derived.spec(layout, "linear", wheels)
+    cons = {S.r1: S.l1 * sp.cos(S.alpha1), S.r2: S.l2 * sp.cos(S.alpha2)} if conservative else {}
+    args = (lag.coordinates, lag.velocities, lag.accelerations)
+    mf = matrices(force_residual(spec, tyred).subs(cons), *args)
+    ml = matrices(lag.residual, *args)
+    return mf, ml
+
+
+def _numbers(mat: sp.Matrix) -> list:
+    return [mpmath.mpf(sp.Float(x, DPS)) for x in sp.Matrix(mat)]
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("layout", "wheels"), _cases())
-def test_linear_routes_agree_exactly_for_conservative_geometry(layout, wheels):
+@pytest.mark.parametrize(("layout", "wheels"), ALL_CASES)
+def test_linear_routes_agree_for_conservative_geometry(layout, wheels):
+    """M, K, C, B and the rest residual of the two routes at 50 digits, chain geometries and the
+    shaft drive (its zero case); the energy route's stiffness is symmetric (a Hessian).
+
+    The parameters are put in first (50-digit floats), then the Jacobians are taken: the
+    residuals are then small expressions in the states and inputs alone."""
     tyred = wheels == "tyred"
-    lag = mechanics.derive(LAYOUTS[layout], "linear", wheels)
-    spec = family.spec(layout, "linear", wheels)
+    lag = lagrange(layout, "linear", wheels)
+    spec = _derived.spec(layout, "linear", wheels)
     cons = {S.r1: S.l1 * sp.cos(S.alpha1), S.r2: S.l2 * sp.cos(S.alpha2)}
-    mf = matrices(
-        force_residual(spec, tyred).subs(cons), lag.coordinates, lag.velocities, lag.accelerations
-    )
-    ml = matrices(lag.residual, lag.coordinates, lag.velocities, lag.accelerations)
+    force = force_residual(spec, tyred).xreplace(cons)
+    args = (lag.coordinates, lag.velocities, lag.accelerations)
+    dynamic = {*args[0], *args[1], *args[2], *INPUTS}
+    pts = linear_points(3, 5, conservative=True)
+    pts[-1] |= {S.xs2: 0.0, S.zs2: 0.0, S.rs1: 0.0}
+    for vals in pts:
+        at = {k: sp.Float(v, DPS) for k, v in vals.items() if k not in dynamic}
+        mf = matrices(force.xreplace(at), *args)
+        ml = matrices(lag.residual.xreplace(at), *args)
+        for key in ("M", "K", "C", "B", "rest"):
+            got, want = _numbers(mf[key]), _numbers(ml[key])
+            big = max([abs(w) for w in want] + [mpmath.mpf(1)])
+            worst = max(abs(g - w) for g, w in zip(got, want, strict=True))
+            assert worst <= mpmath.mpf(10) ** -35 * big, (key, mpmath.nstr(worst, 5))
+        K = sp.Matrix(ml["K"])
+        scale = max(abs(x) for x in _numbers(K))
+        assert scale > 1 and max(abs(x) for x in _numbers(K - K.T)) <= mpmath.mpf(10) ** -35 * scale
+
+
+@pytest.mark.deep
+@pytest.mark.parametrize(("layout", "wheels"), ALL_CASES)
+def test_linear_routes_agree_exactly_for_conservative_geometry_symbolically(layout, wheels):
+    """The same identities symbolically (B, with the chain pull's atan2/asin in two forms, stays
+    numeric: sympy.simplify did not reconcile them in minutes)."""
+    mf, ml = _lin_matrices(layout, wheels, conservative=True)
     for key in ("M", "K", "C", "rest"):
         assert sp.simplify(mf[key] - ml[key]) == sp.zeros(*mf[key].shape), key
-    # B holds the chain pull (atan2/asin of the sprocket geometry in two different forms, which
-    # sympy.simplify does not reconcile in the test budget): compared numerically at chain
-    # geometries and at the shaft drive (its zero case; proved symbolically in tests/test_chain_drive.py)
-    shaft = {S.xs2: 0.0, S.zs2: 0.0, S.rs1: 0.0}
-    args = sorted(mf["B"].free_symbols | ml["B"].free_symbols, key=str)
-    f_f, f_l = (sp.lambdify(args, mx, "mpmath") for mx in (mf["B"], ml["B"]))
-    rng = np.random.default_rng(5)
-    for i in range(4):
-        vals = linear_point(rng) | {S.r1: S.l1 * sp.cos(S.alpha1), S.r2: S.l2 * sp.cos(S.alpha2)}
-        vals |= shaft if i == 3 else {}
-        vals = {k: sp.sympify(v).subs(vals) for k, v in vals.items()}
-        p = [float(vals[a]) for a in args]
-        got, want = np.array(f_f(*p).tolist(), float), np.array(f_l(*p).tolist(), float)
-        np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-10 * np.abs(want).max())
-    # the energy route's stiffness is symmetric (a Hessian)
     K = ml["K"]
     assert sp.simplify(K - K.T) == sp.zeros(*K.shape)
 
@@ -83,34 +169,51 @@ def test_conservative_condition_is_derived():
     assert sp.simplify(cond["rear"] - (S.r2 - S.l2 * sp.cos(S.alpha2))) == 0
 
 
+def _lever_arm_terms(layout: str):
+    """Force-route minus energy-route stiffness with r_i free, in r_i = l_i cos(alpha_i) + eps_i."""
+    mf, ml = _lin_matrices(layout, "rigid", conservative=False)
+    Kf, diff = mf["K"], mf["K"] - ml["K"]
+    e1, e2 = sp.symbols("epsilon1 epsilon2", real=True)  # r_i = l_i cos(alpha_i) + epsilon_i
+    d_eps = diff.subs({S.r1: S.l1 * sp.cos(S.alpha1) + e1, S.r2: S.l2 * sp.cos(S.alpha2) + e2})
+    first = [sp.diff(d_eps, e).subs({e1: 0, e2: 0}) for e in (e1, e2)]
+    cons = {S.r1: S.l1 * sp.cos(S.alpha1), S.r2: S.l2 * sp.cos(S.alpha2)}
+    return Kf, diff, d_eps.subs({e1: 0, e2: 0}), first, (Kf - Kf.T), (Kf - Kf.T).subs(cons), ml
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("layout", ["interconnected", "hybrid", "conventional"])
 def test_free_lever_arm_breaks_symmetry_by_a_term_in_r_minus_l_cos_alpha(layout):
-    """With r_i free (the thesis allows it) the force route is not a potential system."""
-    lag = mechanics.derive(LAYOUTS[layout], "linear", "rigid")
-    spec = family.spec(layout, "linear", "rigid")
-    args = (lag.coordinates, lag.velocities, lag.accelerations)
-    Kf = matrices(force_residual(spec, False), *args)["K"]
-    Kl = matrices(lag.residual, *args)["K"]
-    diff = sp.simplify(Kf - Kl)
-    assert diff != sp.zeros(2, 2)
-    e1, e2 = sp.symbols("epsilon1 epsilon2", real=True)  # r_i = l_i cos(alpha_i) + epsilon_i
-    d_eps = diff.subs({S.r1: S.l1 * sp.cos(S.alpha1) + e1, S.r2: S.l2 * sp.cos(S.alpha2) + e2})
-    assert sp.simplify(d_eps.subs({e1: 0, e2: 0})) == sp.zeros(2, 2)
-    # the first-order term is proportional to epsilon_i and nonzero for each arm
-    for e in (e1, e2):
-        first = sp.simplify(sp.diff(d_eps, e).subs({e1: 0, e2: 0}))
-        assert first != sp.zeros(2, 2)
-    antisym = sp.simplify(Kf - Kf.T)
+    """With r_i free (the thesis allows it) the force route is not a potential system: the two
+    stiffness matrices differ, by a term that vanishes at r_i = l_i cos(alpha_i) and is first
+    order in each arm's epsilon_i (50-digit evaluations at random points)."""
+    Kf, diff, at_cons, first, antisym, antisym_cons, ml = _lever_arm_terms(layout)
+    pts = linear_points(3, 9, conservative=False)
+    assert_nonzero_at(diff, pts, "the routes differ with r free")
+    assert_zero_at(at_cons, pts, scale=ml["K"], what="vanishes at r = l cos(alpha)")
+    for term in first:
+        assert_nonzero_at(term, pts, "first order in each epsilon")
     if layout == "conventional":
         # each independent spring alone is a rank-one symmetric term: symmetric, but not the
         # Hessian of the potential k_i*delta_i**2/2 (scaled by d_i/(beta_i*r_i))
-        assert antisym == sp.zeros(2, 2)
+        assert_zero_at(antisym, pts, scale=Kf, what="conventional stays symmetric")
     else:
-        assert antisym != sp.zeros(2, 2)
-        assert sp.simplify(
-            antisym.subs({S.r1: S.l1 * sp.cos(S.alpha1), S.r2: S.l2 * sp.cos(S.alpha2)})
-        ) == sp.zeros(2, 2)
+        assert_nonzero_at(antisym, pts, "the interconnection breaks the symmetry")
+        assert_zero_at(antisym_cons, pts, scale=Kf, what="symmetric at r = l cos(alpha)")
+
+
+@pytest.mark.deep
+@pytest.mark.parametrize("layout", ["interconnected", "hybrid", "conventional"])
+def test_free_lever_arm_terms_symbolically(layout):
+    Kf, diff, at_cons, first, antisym, antisym_cons, _ = _lever_arm_terms(layout)
+    assert sp.simplify(diff) != sp.zeros(2, 2)
+    assert sp.simplify(at_cons) == sp.zeros(2, 2)
+    for term in first:
+        assert sp.simplify(term) != sp.zeros(2, 2)
+    if layout == "conventional":
+        assert sp.simplify(antisym) == sp.zeros(2, 2)
+    else:
+        assert sp.simplify(antisym) != sp.zeros(2, 2)
+        assert sp.simplify(antisym_cons) == sp.zeros(2, 2)
 
 
 def _eval(expr, vals):
@@ -118,7 +221,13 @@ def _eval(expr, vals):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("layout", "wheels"), _cases())
+@pytest.mark.parametrize(
+    ("layout", "wheels"),
+    [
+        pytest.param(lay, w, marks=() if lay == "hybrid" else pytest.mark.deep)
+        for lay, w in ALL_CASES
+    ],
+)
 def test_exact_force_route_equals_lagrange_at_random_points(layout, wheels):
     """The emitted exact model (force route) against Lagrange's equations, fully nonlinear."""
     _check_exact(layout, wheels)
@@ -126,8 +235,8 @@ def test_exact_force_route_equals_lagrange_at_random_points(layout, wheels):
 
 def _check_exact(layout, wheels):
     tyred = wheels == "tyred"
-    lag = mechanics.derive(LAYOUTS[layout], "exact", wheels)
-    spec = family.spec(layout, "exact", wheels)
+    lag = lagrange(layout, "exact", wheels)
+    spec = _derived.spec(layout, "exact", wheels)
     # bilateral tyre for the comparison (the Lagrange tyre force is bilateral; Max tested elsewhere)
     res_f = force_residual(spec, tyred).replace(sp.Max, lambda *a: a[1] if a[0] == 0 else a[0])
     args = (*lag.accelerations, *spec.states, *INPUTS, *spec.parameters)
@@ -155,7 +264,7 @@ def test_exact_eigenvalues_equal_the_constrained_lagrangian(layout):
 
     import icsus
 
-    lag = mechanics.derive(LAYOUTS[layout], "exact", "rigid")
+    lag = lagrange(layout, "exact", "rigid")
     mats = matrices(lag.residual, lag.coordinates, lag.velocities, lag.accelerations)
     m = icsus.model(layout, kinematics="exact")
     for seed in (21, 22):

@@ -16,6 +16,7 @@ import icsus
 from derivation import generate
 from icsus.params import builtin
 from icsus.statics import equilibrium
+from tests import _derived as _derived_specs
 
 SPORT = builtin("sport")
 LAYOUTS = ("interconnected", "conventional", "hybrid")
@@ -75,7 +76,7 @@ def parameter_sets(draw, damped: bool = True) -> dict[str, float]:
 @functools.cache
 def _derived(key):
     """lambdified xdot and outputs of the derivation (sympy) for one registry entry."""
-    spec = generate.REGISTRY[key]()
+    spec = _derived_specs.spec(*key)
     args = (*spec.states, *spec.inputs, *spec.parameters)
     return (
         spec,

@@ -1,4 +1,8 @@
-"""Verification statuses are recomputed here, not trusted from the shipped file."""
+"""Verification statuses are recomputed here, not trusted from the shipped file.
+
+The records are the session's derivation (the derive cache's entry: computed by
+:func:`derivation.verify.verify_all` from the current sources, never read from generated/).
+"""
 
 from __future__ import annotations
 
@@ -13,11 +17,12 @@ import sympy as sp
 from derivation import thesis, verify
 from derivation.symbols import S
 from icsus import verification
+from tests import _derived
 
 
 @pytest.fixture(scope="module")
 def records():
-    return {r.equation: r for r in verify.verify_all()}
+    return {r.equation: r for r in _derived.records()}
 
 
 @pytest.mark.slow
