@@ -5,8 +5,8 @@ it): every module of ``src/icsus`` has a layer and the subpackage it belongs in.
 import modules of its own layer or of lower layers only; ``generated/`` (``icsus_generated``) is
 read by the model layer and the documented exceptions; nothing imports sympy or ``derivation``
 at run time except where documented here; no module imports another module's private
-(``_underscore``) names. The checkers take a source root, so each is shown failing on a
-synthetic package planted in ``tmp_path``.
+(``_underscore``) names or a private module. The checkers take a source root, so each is shown
+failing on a synthetic package planted in ``tmp_path``.
 """
 
 from __future__ import annotations
@@ -201,21 +201,21 @@ def direction_violations(
 
 
 def private_violations(src: Path, package: str) -> list[str]:
-    """Private names taken from another module, and private modules taken from outside their
-    package: ``from x import _y``, ``x._y`` on an imported module, ``pkg._mod`` from elsewhere."""
+    """Private names taken from another module, and private modules imported at all:
+    ``from x import _y``, ``x._y`` on an imported module, ``from pkg import _mod``. (Plugins
+    found by name, like ``cli/_export_*.py``, are imported by ``importlib``, not by a statement.)"""
     bad = []
     mods = modules(src, package)
     known = {_absolute(m, package) for m in mods}
     for name, path in mods.items():
         me = _absolute(name, package)
-        my_pkg = me if path.name == "__init__.py" else me.rsplit(".", 1)[0]
         aliases: dict[str, str] = {}
         tree = _parse(path)
         for imp in imports(src, package, name, path, known):
             if not (imp.module == package or imp.module.startswith(package + ".")):
                 continue
             leaf = imp.module.rsplit(".", 1)[-1]
-            if not imp.names and _private(leaf) and imp.module.rsplit(".", 1)[0] != my_pkg:
+            if not imp.names and _private(leaf):
                 bad.append(f"{me} imports the private module {imp.module}, line {imp.line}")
             for n in imp.names:
                 if _private(n) and imp.module != me:
@@ -349,10 +349,15 @@ def test_a_private_name_of_another_module_is_caught(tmp_path):
         "mid.py": "from .low import PUBLIC\nfrom . import low\nY = low.PUBLIC\n",
         "sub/__init__.py": "",
         "sub/_private.py": "",
-        "sub/user.py": "from . import _private\n",
+        "sub/user.py": "import importlib\nM = importlib.import_module('pkg.sub._private')\n",
     }
     src = _package(tmp_path, files)
     assert private_violations(src, "pkg") == []
+    (src / "pkg" / "sub" / "user.py").write_text("from . import _private\n", encoding="utf-8")
+    assert private_violations(src, "pkg") == [
+        "pkg.sub.user imports the private module pkg.sub._private, line 1"
+    ]
+    (src / "pkg" / "sub" / "user.py").write_text("", encoding="utf-8")
     (src / "pkg" / "mid.py").write_text("from .low import _helper\n", encoding="utf-8")
     assert private_violations(src, "pkg") == [
         "pkg.mid imports the private name pkg.low._helper, line 1"

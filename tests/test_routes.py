@@ -328,10 +328,10 @@ def test_every_way_of_giving_a_value_refuses_it_in_the_same_words():
 
 def test_metric_table_is_the_one_of_every_route():
     """The sweep, sensitivity and the CLI read the metrics module's table (not a copy)."""
-    from icsus.cli import _analysis
+    from icsus.cli import batch_options
 
     assert SW.METRICS is MT.METRICS
-    assert set(_analysis.metric_help().split(": ")[1].split(", ")) == set(MT.METRICS)
+    assert set(batch_options.metric_help().split(": ")[1].split(", ")) == set(MT.METRICS)
     run = simulate("conventional", PS, icsus.maneuver("braking"), duration=0.5, n_samples=51)
     assert set(run.summary()["metrics"]) == {k for k, v in MT.METRICS.items() if v[1] != "wk_rms"}
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..limits import MAX_VARIANTS, check_count
-from ._analysis import add_model_args, check_batch, load, metric_help
+from .batch_options import add_model_args, check_batch, load, metric_help
 from .common import EXIT_STATUS, HelpFormatter, emit_json, plan_out
 
 

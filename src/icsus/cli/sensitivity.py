@@ -7,7 +7,7 @@ import math
 import os
 
 from ..errors import ParameterError
-from ._analysis import add_model_args, load, metric_help
+from .batch_options import add_model_args, load, metric_help
 from .common import EXIT_STATUS, HelpFormatter, add_output_options, emit_json, plan_out
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 
 from ..limits import MAX_VARIANTS, check_count
-from . import _dask
-from ._analysis import add_model_args, check_batch, load, metric_help
+from . import dask_options
+from .batch_options import add_model_args, check_batch, load, metric_help
 from .common import EXIT_STATUS, HelpFormatter, emit_json, plan_out
 
 
@@ -52,7 +52,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--quiet", action="store_true", help="print nothing but errors (no progress bar)"
     )
-    _dask.add_options(p)
+    dask_options.add_options(p)
     p.set_defaults(func=run)
 
 
@@ -81,8 +81,8 @@ def run(args: argparse.Namespace) -> int:
     check_metrics(args.metric, man)
     check_model(m, man)
     check_names(m, man, [v.name for v in varies], ps)
-    if _dask.wanted(args):  # chunked on Dask into a resumable zarr store
-        ds = _dask.run(args, m, ps, man, varies)
+    if dask_options.wanted(args):  # chunked on Dask into a resumable zarr store
+        ds = dask_options.run(args, m, ps, man, varies)
     else:
         with tqdm(
             total=total, disable=args.quiet or args.json, unit="variant", desc="sweep"
@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
     ds.attrs.update(  # the command line and parameter file (the rest: sweep.describe_dataset)
         provenance(params=args.params, overrides=args.overrides, maneuver=man, argv=args.argv)
     )
-    if _dask.wanted(args):  # the store carries the same attributes as the netCDF
+    if dask_options.wanted(args):  # the store carries the same attributes as the netCDF
         from ..distributed import set_attributes
 
         set_attributes(args.store, ds)
