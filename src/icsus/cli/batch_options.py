@@ -9,6 +9,7 @@ from ..metrics import METRICS
 from ..model import Model
 from ..params import ParameterSet
 from .common import add_model_options, add_param_options, resolve
+from .simulate import add_maneuver_options, parse_settings
 
 
 def add_model_args(p: argparse.ArgumentParser) -> None:
@@ -17,18 +18,11 @@ def add_model_args(p: argparse.ArgumentParser) -> None:
     add_model_options(p)
     add_param_options(p)
     g = p.add_argument_group("manoeuvre")
-    g.add_argument(
-        "--maneuver", required=True, help=f"one of {', '.join(BATCH_MANEUVERS)}", metavar="NAME"
-    )
-    g.add_argument(
-        "--setting",
-        dest="settings",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="a manoeuvre setting, as for icsus simulate, e.g. --setting cls=C --setting v=20 "
-        f"(repeatable; road manoeuvres: {', '.join(ROAD_MANEUVERS)}); one this command cannot "
-        "honour is refused",
+    add_maneuver_options(
+        g,
+        BATCH_MANEUVERS,
+        "as for icsus simulate, e.g. --setting cls=C --setting v=20 (repeatable; road "
+        f"manoeuvres: {', '.join(ROAD_MANEUVERS)}); one this command cannot honour is refused",
     )
     g.add_argument("--duration", type=float, default=20.0, help="simulated time, s (default 20)")
     g.add_argument(
@@ -60,7 +54,6 @@ def metric_help() -> str:
 def load(args: argparse.Namespace) -> tuple[Model, ParameterSet, Maneuver]:
     """The model, parameter set and manoeuvre the arguments name (see ``common.resolve``)."""
     from ..limits import check_count
-    from .simulate import parse_settings
 
     if args.samples is not None:
         check_count(args.samples, "--samples", 2, 10**9)

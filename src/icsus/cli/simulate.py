@@ -62,17 +62,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_model_options(p)
     add_param_options(p)
     g = p.add_argument_group("manoeuvre and integration")
-    g.add_argument(
-        "--maneuver", required=True, metavar="NAME", help=", ".join(_man.maneuver_names())
-    )
-    g.add_argument(
-        "--setting",
-        dest="settings",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="a manoeuvre setting, e.g. --setting v=20 (repeatable; see below)",
-    )
+    add_maneuver_options(g, _man.maneuver_names(), "e.g. --setting v=20 (repeatable; see below)")
     g.add_argument(
         "--duration", type=float, default=10.0, metavar="S", help="run length in s (default 10)"
     )
@@ -97,6 +87,20 @@ def register(sub: argparse._SubParsersAction) -> None:
         "--out", metavar="DIR", default=None, help="write simulation.csv and the PNG plots here"
     )
     p.set_defaults(func=run)
+
+
+def add_maneuver_options(group, names, setting_help: str) -> None:
+    """``--maneuver NAME`` (one of ``names``) and the repeatable ``--setting KEY=VALUE`` (read by
+    :func:`parse_settings`): the manoeuvre options of ``simulate`` and the batch commands."""
+    group.add_argument("--maneuver", required=True, metavar="NAME", help=", ".join(names))
+    group.add_argument(
+        "--setting",
+        dest="settings",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help=f"a manoeuvre setting, {setting_help}",
+    )
 
 
 def parse_settings(items: list[str]) -> dict[str, str]:
