@@ -38,6 +38,7 @@ from .maneuvers import Maneuver
 from .metrics import METRICS, SIGNALS
 from .model import Model
 from .statics import start_state
+from .trajectory import force_inputs, signal_rows
 
 __all__ = ["applies", "schedule", "batch_signals", "ROUTE_VERSION"]
 
@@ -102,10 +103,7 @@ def applies(model: Model, man: Maneuver, metrics: Sequence[str], warn: bool = Tr
 
 def _u_of(model: Model, iu: tuple[int, ...], a, w):
     """The model's input vector: magnitudes ``a`` times the shapes ``w`` on the driven inputs."""
-    u = [ca.SX(0)] * model.nu
-    for j, i in enumerate(iu):
-        u[i] = a[j] * w[j]
-    return ca.vertcat(*u)
+    return force_inputs(model, [model.input_names[i] for i in iu], a, w)
 
 
 @lru_cache(maxsize=16)
@@ -142,15 +140,7 @@ def _signals(model: Model, iu: tuple[int, ...], rows: tuple[int, ...]) -> ca.Fun
     the rows in ``rows`` and NaN for the others (the metrics asked for do not read them)."""
     x, w = ca.SX.sym("x", model.nx), ca.SX.sym("w", len(iu))
     p, a = ca.SX.sym("p", model.np), ca.SX.sym("a", len(iu))
-    out = model.outputs(x, _u_of(model, iu, a, w), p)
-    col = [
-        ca.SX(np.nan)
-        if r not in rows
-        else x[model.state_names.index(SIGNALS[r])]
-        if SIGNALS[r] in model.state_names
-        else out[model.output_names.index(SIGNALS[r])]
-        for r in range(len(SIGNALS))
-    ]
+    col = signal_rows(model, x, model.outputs(x, _u_of(model, iu, a, w), p), rows)
     return ca.Function("icsus_signals", [x, w, p, a], [ca.vertcat(*col)])
 
 

@@ -35,6 +35,8 @@ __all__ = [
     "wk_rates",
     "rhs_function",
     "segments",
+    "force_inputs",
+    "signal_rows",
     "signal_names",
     "trajectory_function",
     "simulate_signals",
@@ -118,6 +120,30 @@ def segments(
     return out
 
 
+def force_inputs(model: Model, names: Sequence[str], a, w):
+    """The model's input column: magnitudes ``a`` times the unit shapes ``w`` on the inputs
+    ``names`` (a batch force manoeuvre's :attr:`icsus.maneuvers.Maneuver.inputs`), zero on the
+    others; CasADi SX or MX as the arguments are."""
+    zero = ca.MX(0) if isinstance(a, ca.MX) or isinstance(w, ca.MX) else ca.SX(0)
+    rows = [zero] * model.nu
+    for j, n in enumerate(names):
+        rows[model.input_names.index(n)] = a[j] * w[j]
+    return ca.vertcat(*rows)
+
+
+def signal_rows(model: Model, x, out, rows: Sequence[int] | None = None) -> list:
+    """The :data:`icsus.metrics.SIGNALS` from the state ``x`` and the model outputs ``out``; with
+    ``rows``, only those (NaN in the others: the metrics asked for do not read them)."""
+    return [
+        ca.SX(np.nan)
+        if rows is not None and r not in rows
+        else x[model.state_names.index(s)]
+        if s in model.state_names
+        else out[model.output_names.index(s)]
+        for r, s in enumerate(SIGNALS)
+    ]
+
+
 @dataclass(frozen=True)
 class Trajectory:
     """A model under a manoeuvre: its inputs, right-hand side and segments.
@@ -170,17 +196,13 @@ class Trajectory:
 
     def inputs(self, t, a):
         """The model's input column at time ``t`` (magnitudes ``a``; unused with signals)."""
-        zero = type(t)(0)
-        rows = [zero] * self.model.nu
         if self.signals is None:
-            w = self.man.shape(t)
-            for j, n in enumerate(self.man.inputs):
-                rows[self.model.input_names.index(n)] = a[j] * w[j]
-        else:
-            us = self.signals.function(t)
-            for i, n in enumerate(self.model.input_names):
-                if n in self.signals.names:
-                    rows[i] = us[self.signals.names.index(n)]
+            return force_inputs(self.model, self.man.inputs, a, self.man.shape(t))
+        rows = [type(t)(0)] * self.model.nu
+        us = self.signals.function(t)
+        for i, n in enumerate(self.model.input_names):
+            if n in self.signals.names:
+                rows[i] = us[self.signals.names.index(n)]
         return ca.vertcat(*rows)
 
     def dae(self, t0: float, t1: float) -> dict:
@@ -218,11 +240,7 @@ class Trajectory:
         X, t = ca.MX.sym("X", m.nx + self.n_extra), ca.MX.sym("t")
         p, a = ca.MX.sym("p", m.np), ca.MX.sym("a", self.n_magnitudes)
         x = X[: m.nx]
-        out = m.outputs(x, self.inputs(t, a), p)
-        rows = [
-            x[m.state_names.index(s)] if s in m.state_names else out[m.output_names.index(s)]
-            for s in SIGNALS
-        ]
+        rows = signal_rows(m, x, m.outputs(x, self.inputs(t, a), p))
         if self.weighted:
             rows.append(X[-1])
         return ca.Function("sig", [X, t, p, a], [ca.vertcat(*rows)])
