@@ -134,3 +134,17 @@ def test_the_report_opens_with_the_same_verdict(tmp_path, compared):
     page = rep.html("t")
     assert page.index("Findings that differ") < page.index("<table>")
     assert "9.58e+04 -" in page or all(c in page for c in ("+", "-"))
+
+
+@pytest.mark.slow
+def test_a_report_about_a_file_is_about_that_file(tmp_path, capsys):
+    path = tmp_path / "mine.toml"
+    assert main(["params", "new", str(path), "--from", "street"]) == 0
+    assert main(["report", "--params", str(path), "--out", str(tmp_path / "r"), "--quiet"]) == 0
+    page = (tmp_path / "r" / "report.html").read_text()
+    assert "sport" not in page  # no statement about another set
+    assert page.index("Verdict: the layouts compared") < page.index("1. ")
+    numbers = json.loads((tmp_path / "r" / "numbers.json").read_text())
+    assert numbers["verdict"]["anti_squat_pct"] == pytest.approx(
+        100 * numbers["geometry"]["anti_squat"], rel=1e-12
+    )
