@@ -18,8 +18,9 @@ SUBCOMMANDS = sorted(_subparsers())
 ANALYSES = [
     n
     for n in SUBCOMMANDS
-    if n.split()[0] not in ("verify", "optimize", "steering", "examples", "params")
-]
+    if n.split()[0]
+    not in ("verify", "optimize", "steering", "examples", "params", "compare", "report")
+]  # compare and report run every layout of a set (compare has --kinematics and --wheels)
 # the commands that run a model with parameter values (an export writes the parametric model)
 WITH_PARAMS = [n for n in ANALYSES if not n.startswith("export ")]
 
@@ -171,6 +172,7 @@ JSON_ARGS = {
     "gsa": ["--model", "conventional", "--maneuver", "braking", "--duration", "1"]
     + ["--samples", "101", "--range", "k1=1e5:2e5", "--metric", "peak_abs_theta", "--n", "16"],
     "export mjcf": ["--model", "hybrid"],
+    "compare": ["--layouts", "conventional", "--duration", "0.5"],
 }
 
 
@@ -187,7 +189,9 @@ def test_json_output_is_valid_json(name, capsys, tmp_path):
 
 
 def test_every_subcommand_with_json_is_tested():
-    assert set(SUBCOMMANDS) - {"optimize"} <= set(JSON_ARGS)
+    # optimize and report (minutes each) are run with --json in tests/test_optimize_words.py and
+    # tests/test_compare.py
+    assert set(SUBCOMMANDS) - {"optimize", "report"} <= set(JSON_ARGS)
 
 
 def test_demo_help():

@@ -140,7 +140,10 @@ def test_the_report_opens_with_the_same_verdict(tmp_path, compared):
 def test_a_report_about_a_file_is_about_that_file(tmp_path, capsys):
     path = tmp_path / "mine.toml"
     assert main(["params", "new", str(path), "--from", "street"]) == 0
-    assert main(["report", "--params", str(path), "--out", str(tmp_path / "r"), "--quiet"]) == 0
+    capsys.readouterr()
+    assert main(["report", "--params", str(path), "--out", str(tmp_path / "r"), "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["findings"] and rec["report"].endswith("report.html")
     page = (tmp_path / "r" / "report.html").read_text()
     assert "sport" not in page  # no statement about another set
     assert page.index("Verdict: the layouts compared") < page.index("1. ")

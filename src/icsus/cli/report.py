@@ -32,11 +32,28 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--out", default="out", metavar="DIR", help="output folder (default out)")
     p.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    p.add_argument(
+        "--json", action="store_true", help="print the paths written and the findings as JSON"
+    )
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..report.assemble import run as report
+    import json
 
-    report(args.out, params=args.params, quiet=args.quiet)
+    from ..report.assemble import run as report
+    from .common import emit_json
+
+    path = report(args.out, params=args.params, quiet=args.quiet or args.json)
+    if args.json:
+        numbers = path.parent / "numbers.json"
+        verdict = json.loads(numbers.read_text(encoding="utf-8")).get("verdict", {})
+        emit_json(
+            {
+                "report": str(path),
+                "numbers": str(numbers),
+                "findings": verdict.get("findings", []),
+                "summary": verdict.get("summary", ""),
+            }
+        )
     return 0
