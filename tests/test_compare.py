@@ -46,6 +46,15 @@ def test_compare_carries_what_ride_and_simulate_give(compared, capsys):
             assert mine["theta"]["peak"] == sim["theta"]["peak"], (layout, man)
             assert mine["R1"]["min"] == sim["R1"]["min"] and mine["R2"]["min"] == sim["R2"]["min"]
             assert mine["metrics"] == sim["metrics"]
+            flat = rec["figures"]
+            key = "braking" if man == "braking" else "traction"
+            assert flat[f"peak_theta_{key}_rad"] == sim["theta"]["peak"]
+            assert flat["min_R1_N"] <= sim["R1"]["min"] and flat["min_R2_N"] <= sim["R2"]["min"]
+        assert rec["figures"]["seat_wk_accel_m_s2"] == ride["rms"]["seat_wk_accel"]
+        assert (rec["figures"]["R1_dlc"], rec["figures"]["R2_dlc"]) == (
+            ride["rms"]["R1_dlc"],
+            ride["rms"]["R2_dlc"],
+        )
     assert compared["anti_squat_pct"] == pytest.approx(115.1, abs=0.05)  # params check's
 
 

@@ -167,6 +167,16 @@ def test_editing_l2_moves_h2_and_a_stale_number_is_flagged(tmp_path, capsys):
     assert check_json(path, capsys)[0] == 0
 
 
+def test_the_balanced_file_keeps_the_tables(tmp_path, capsys):
+    path, _ = new(tmp_path, capsys, "mine.toml", "--from", "sport-chain", "--set", "d2=0.3")
+    fixed = tmp_path / "fixed.toml"
+    argv = ["params", "check", str(path), "--solve-balance", "d2", "--out", str(fixed)]
+    assert main([*argv, "--quiet"]) == 0
+    text = fixed.read_text()
+    assert "[steering]" in text and "[derived]" in text
+    assert set(icsus.load_params(fixed).formulas) == {"h1", "h2", "rs1", "rs2"}
+
+
 def test_drive_switch_is_explicit_and_reported(tmp_path, capsys):
     path, out = new(tmp_path, capsys, "chain.toml", "--from", "sport", "--drive", "chain")
     assert "drive switched by --drive from shaft to chain" in out

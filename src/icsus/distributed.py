@@ -48,7 +48,8 @@ class SweepDefinition(dict):
 
     Keys: ``model, kinematics, wheels, model_fingerprint, base`` (``{name: float}``, every value
     of the base set), ``derived`` (the names of ``base`` that are derived defaults of a varied
-    name, derived again per variant), ``names`` (the varied names), ``maneuver`` (every setting and the time
+    name, derived again per variant; ``formulas`` holds the formula of those a parameter file
+    derives, when there are any), ``names`` (the varied names), ``maneuver`` (every setting and the time
     grid, :meth:`icsus._engine.Maneuver.describe`), ``metrics``, ``method``, ``route`` (the route
     ``method`` resolves to where the sweep was defined and what else decides its bits,
     :func:`icsus.sweep.route`), ``grid`` (per-name points of a
@@ -171,6 +172,11 @@ def definition(
             or not np.array_equal(want, values)
         ):
             raise ParameterError("grid points do not generate the given values (full factorial)")
+    derived = sorted(
+        n for n in derived_names(base_params) if depends_on(n, base_params) & set(names)
+    )
+    # the formulas of the set's derived values among them (a file's [derived] table)
+    formulas = {n: f.text for n, f in getattr(base_params, "formulas", {}).items() if n in derived}
     return SweepDefinition(
         model=model.name,
         kinematics=model.kinematics,
@@ -178,9 +184,8 @@ def definition(
         model_fingerprint=_model_fingerprint(model),
         base=base,
         names=names,
-        derived=sorted(
-            n for n in derived_names(base_params) if depends_on(n, base_params) & set(names)
-        ),
+        derived=derived,
+        **({"formulas": formulas} if formulas else {}),
         maneuver=maneuver.describe(),
         metrics=metrics,
         method=str(method),
@@ -238,7 +243,9 @@ def evaluate_rows(defn: Mapping[str, Any], values: np.ndarray) -> np.ndarray:
     if here != defn["route"]:
         raise RouteError(_route_mismatch("this worker", defn["route"], here))
     base = ParameterSet(
-        defn["base"], {n: "default: derived (sweep definition)" for n in defn["derived"]}
+        defn["base"],
+        {n: "default: derived (sweep definition)" for n in defn["derived"]},
+        formulas=defn.get("formulas") or None,
     )
     values = np.asarray(values, dtype=float)
     return _sweep.evaluate(

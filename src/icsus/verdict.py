@@ -212,7 +212,12 @@ class Verdict:
             "anti_squat_pct": self.anti_squat_pct,
             "anti_dive_pct": self.anti_dive_pct,
             "layouts": {
-                n: {"ride": self.ride[n], "maneuvers": self.maneuvers[n]} for n in self.layouts
+                n: {
+                    "ride": self.ride[n],
+                    "maneuvers": self.maneuvers[n],
+                    "figures": self._figures(n),
+                }
+                for n in self.layouts
             },
             "criteria": [
                 {
@@ -230,6 +235,22 @@ class Verdict:
             "table": {"header": header, "rows": body},
             "findings": self.findings(),
             "summary": self.summary(),
+        }
+
+    def _figures(self, name: str) -> dict[str, Any]:
+        """The headline figures of one layout, flat (ride at the first road class and speed)."""
+        r = self.ride[name][self.road_classes[0]][_sk(self.speeds[0])]
+        man = self.maneuvers[name]
+        return {
+            "road_class": self.road_classes[0],
+            "speed_mps": self.speeds[0],
+            "seat_wk_accel_m_s2": r["rms"]["seat_wk_accel"],
+            "R1_dlc": r["rms"]["R1_dlc"],
+            "R2_dlc": r["rms"]["R2_dlc"],
+            "peak_theta_braking_rad": man["braking"]["theta"]["peak"],
+            "peak_theta_traction_rad": man["traction-step"]["theta"]["peak"],
+            "min_R1_N": min(man[m]["R1"]["min"] for m in MANEUVERS),
+            "min_R2_N": min(man[m]["R2"]["min"] for m in MANEUVERS),
         }
 
     def to_xarray(self, *, overrides: Sequence[str] = (), argv: Sequence[str] | None = None):

@@ -282,8 +282,10 @@ def run_check(args: argparse.Namespace) -> int:
     if args.out:
         if not args.solve_balance and not args.overrides:
             raise IcsusError("--out writes the adjusted file: give --solve-balance NAME or --set")
+        from ..checkup import source_tables
+
         origin = params_source(args.file, args.overrides)
-        _write_params(args.out, ps, origin, args.argv, args.force)
+        _write_params(args.out, ps, origin, args.argv, args.force, source_tables(args.file))
         record["out"] = args.out
     ck = checkup(ps)
     record.update(_record(ck, ps))
