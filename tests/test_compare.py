@@ -46,6 +46,15 @@ def test_compare_carries_what_ride_and_simulate_give(compared, capsys):
             assert mine["theta"]["peak"] == sim["theta"]["peak"], (layout, man)
             assert mine["R1"]["min"] == sim["R1"]["min"] and mine["R2"]["min"] == sim["R2"]["min"]
             assert mine["metrics"] == sim["metrics"]
+            flat = rec["figures"]
+            key = "braking" if man == "braking" else "traction"
+            assert flat[f"peak_theta_{key}_rad"] == sim["theta"]["peak"]
+            assert flat["min_R1_N"] <= sim["R1"]["min"] and flat["min_R2_N"] <= sim["R2"]["min"]
+        assert rec["figures"]["seat_wk_accel_m_s2"] == ride["rms"]["seat_wk_accel"]
+        assert (rec["figures"]["R1_dlc"], rec["figures"]["R2_dlc"]) == (
+            ride["rms"]["R1_dlc"],
+            ride["rms"]["R2_dlc"],
+        )
     assert compared["anti_squat_pct"] == pytest.approx(115.1, abs=0.05)  # params check's
 
 
@@ -134,3 +143,20 @@ def test_the_report_opens_with_the_same_verdict(tmp_path, compared):
     page = rep.html("t")
     assert page.index("Findings that differ") < page.index("<table>")
     assert "9.58e+04 -" in page or all(c in page for c in ("+", "-"))
+
+
+@pytest.mark.slow
+def test_a_report_about_a_file_is_about_that_file(tmp_path, capsys):
+    path = tmp_path / "mine.toml"
+    assert main(["params", "new", str(path), "--from", "street"]) == 0
+    capsys.readouterr()
+    assert main(["report", "--params", str(path), "--out", str(tmp_path / "r"), "--json"]) == 0
+    rec = json.loads(capsys.readouterr().out)
+    assert rec["findings"] and rec["report"].endswith("report.html")
+    page = (tmp_path / "r" / "report.html").read_text()
+    assert "sport" not in page  # no statement about another set
+    assert page.index("Verdict: the layouts compared") < page.index("1. ")
+    numbers = json.loads((tmp_path / "r" / "numbers.json").read_text())
+    assert numbers["verdict"]["anti_squat_pct"] == pytest.approx(
+        100 * numbers["geometry"]["anti_squat"], rel=1e-12
+    )
