@@ -48,10 +48,11 @@ test-fast: $(STAMP)
 test-deep: $(STAMP)
 	$(PY) -m pytest -q -n $(TEST_WORKERS) -m deep
 
-## fuzz: the CLI contract under a long randomized run (make test runs a short fixed-seed one)
+## fuzz: the CLI contract under a long randomized run and the whole hostile catalogue
+## (make test runs a short fixed-seed sample and the catalogue's quick part)
 FUZZ_EXAMPLES ?= 2000
 fuzz: $(STAMP)
-	ICSUS_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(PY) -m pytest -q tests/test_fuzz.py
+	ICSUS_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) ICSUS_HOSTILE_FULL=1 $(PY) -m pytest -q tests/test_fuzz.py tests/test_hostile_catalogue.py
 
 ## demo: the main job
 demo: $(STAMP)

@@ -42,7 +42,7 @@ WRITERS: dict[str, tuple[list[str], tuple[str, ...], bool]] = {
     "export mjcf": (
         ["export", "mjcf", "--model", "conventional", "--no-check"],
         ("model.xml",),
-        True,
+        False,
     ),
     "frf": (["frf", "--model", "conventional"], ("frf.csv", "bode.png"), False),
     "gsa": (
@@ -53,14 +53,14 @@ WRITERS: dict[str, tuple[list[str], tuple[str, ...], bool]] = {
     ),
     "modes": (["modes", "--model", "conventional"], ("modes.json",), True),
     "optimize": (["optimize", str(PROBLEM)], ("optimum.json",), False),
-    "params check": (["params", "check", "sport", "--solve-balance", "d2"], ("bike.toml",), True),
+    "params check": (["params", "check", "sport", "--solve-balance", "d2"], ("bike.toml",), False),
     "params new": (["params", "new", "--from", "sport"], ("bike.toml",), True),
     "ride": (["ride", "--model", "conventional"], ("ride.nc", "ride_psd.png"), False),
     "sensitivity": (
         ["sensitivity", "--model", "conventional", *SIM, "--samples", "51"]
         + ["--metric", "peak_abs_theta", "--wrt", "k1"],
         ("tornado_peak_abs_theta.png",),
-        True,
+        False,
     ),
     "simulate": (["simulate", "--model", "conventional", *SIM], ("simulation.csv",), False),
     "steering": (["steering"], ("steering.nc",), False),
@@ -70,7 +70,7 @@ WRITERS: dict[str, tuple[list[str], tuple[str, ...], bool]] = {
         ("sweep.nc",),
         True,
     ),
-    "verify": (["verify"], ("verification.json",), True),
+    "verify": (["verify"], ("verification.json",), False),
 }
 #: the commands that write one file: --out FILE.<suffix> is that file
 FILE_MODE = {"export mjcf", "modes", "optimize", "params check", "params new", "sweep", "verify"}
@@ -177,11 +177,16 @@ TARGETS = {
 }
 
 
+#: refused before anything is computed: make test gives them to every command
+_EARLY = ("fifo", "symlink-loop", "over-long-name", "parent-is-a-file")
+
+
 def _cases():
     for command, (_, _, quick) in WRITERS.items():
         for target in [*TARGETS, "read-only", "full-disk"]:
-            computes = target in ("full-disk",)  # the only one found after computing
-            marks = [] if (FULL or quick or not computes) else [pytest.mark.skip("make fuzz")]
+            run = FULL or target in _EARLY or (quick and target != "full-disk")
+            run = run or (command, target) == ("sweep", "full-disk")  # the segfault's class
+            marks = [] if run else [pytest.mark.skip("make fuzz")]
             yield pytest.param(command, target, id=f"{command}-{target}", marks=marks)
 
 
@@ -387,13 +392,14 @@ def _inputs() -> dict[str, tuple]:
 
 
 INPUTS = _inputs()
-_INPUT_QUICK = {"modes", "params check", "export mjcf", "params new"}
+_INPUT_QUICK = {"modes", "params check"}
+_INPUT_EVERYWHERE = ("fifo", "json-duplicate", "set-unused", "set-sprocket-on-shaft")
 
 
 def _input_cases():
     for command in _param_commands():
         for name in INPUTS:
-            quick = command in _INPUT_QUICK or name in ("fifo", "json-duplicate", "set-unused")
+            quick = command in _INPUT_QUICK or name in _INPUT_EVERYWHERE
             marks = [] if (FULL or quick) else [pytest.mark.skip("make fuzz")]
             yield pytest.param(command, name, id=f"{command}-{name}", marks=marks)
 
