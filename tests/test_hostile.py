@@ -954,7 +954,7 @@ def test_road_profile_is_estimated(capsys):
     code, err = _main(
         capsys,
         *["simulate", "--model", "conventional", "--maneuver", "road", "--duration", "10"],
-        *["--setting", "dx=1e-9", "--setting", "v=1000", "--max-memory", "1GB"],
+        *["--setting", "dx=1e-9", "--setting", "v=150", "--max-memory", "1GB"],
     )
     assert code == 2
     _one_stderr_line(err, "needs about")
@@ -1076,7 +1076,7 @@ def test_failed_ad_integration_is_one_line_exit_1():
     """CVODES giving up on the adjoint problem: CasADi's dump of the inputs stays off stderr."""
     res = _cli(
         *["sensitivity", "--model", "conventional", "--maneuver", "braking", "--metric", "min_R2"],
-        *["--wrt", "k1", "--set", "k1=999999999999", "--set", "k=0", "--duration", "0.2"],
+        *["--wrt", "k1", "--set", "k1=999999999999", "--duration", "0.2"],
         *["--samples", "21"],
     )
     _assert_one_line_error(res, 1, "could not be integrated")
@@ -1150,3 +1150,22 @@ def test_every_params_option_refuses_a_fifo_without_opening_it(command, tmp_path
         cwd=tmp_path,
     )
     _assert_one_line_error(res, 2, "not a regular file")
+
+
+def test_a_memory_limit_never_leaks_into_the_next_command(capsys, tmp_path):
+    """--max-memory 1 kB of one command (refused before it reset the limit) made every later
+    in-process sweep 'need more memory than the limit'."""
+    from icsus import limits
+
+    base = ["sweep", "--model", "conventional", "--maneuver", "braking", "--duration", "0.5"]
+    base += ["--samples", "51", "--metric", "min_R1", "--vary", "k1=1e5:2e5:2"]
+    code, err = _main(capsys, *base, "--max-memory", "1 kB", "--out", os.devnull + ".nc")
+    assert code == 2 and "needs about" in err
+    code, err = _main(
+        capsys, "simulate", "--model", "conventional", "--maneuver", "road",
+        "--setting", "v=1000", "--max-memory", "1 kB",
+    )  # fmt: skip
+    assert code == 2 and "physical range" in err  # refused before --max-memory is applied
+    assert limits._override is None
+    code, err = _main(capsys, *base, "--quiet", "--out", str(tmp_path / "s.nc"))
+    assert code == 0, err

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import pkgutil
 import sys
@@ -77,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     the parser loads the commands, while a command runs or while it cleans up is one line
     "icsus: interrupted" and exit status 130.
     """
-    with _interrupt.policy():
+    with _interrupt.policy(), _own_memory_limit():
         try:
             parser = build_parser()
         except KeyboardInterrupt:
@@ -90,6 +91,20 @@ def main(argv: list[str] | None = None) -> int:
             return 2
         label = getattr(args, "command_label", f"icsus {args.command}")  # a parser built elsewhere
         return run_reporting(label, lambda: args.func(args))
+
+
+@contextlib.contextmanager
+def _own_memory_limit():
+    """Each command starts from the default memory limit (its own --max-memory sets another)
+    and leaves the caller's as it was: a limit never leaks from one command to the next."""
+    from .. import limits
+
+    saved = limits._override
+    limits.set_max_memory(None)
+    try:
+        yield
+    finally:
+        limits._override = saved
 
 
 def run_reporting(label: str, call: Callable[[], int | None]) -> int:
