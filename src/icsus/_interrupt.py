@@ -105,6 +105,12 @@ def _stderr_is_fd2() -> bool:
 def policy() -> Iterator[None]:
     """The command's Ctrl-C policy: the first Ctrl-C raises KeyboardInterrupt (and is
     remembered), a second one ends the process. The previous handler is restored after."""
+    try:
+        if signal.getsignal(signal.SIGINT) is _on_sigint:  # already in force (nested)
+            yield
+            return
+    except (ValueError, OSError):
+        pass
     _state.update(count=0, reported=False, fd=None)
     try:
         previous = signal.signal(signal.SIGINT, _on_sigint)

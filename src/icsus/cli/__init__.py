@@ -114,7 +114,8 @@ def run_reporting(label: str, call: Callable[[], int | None]) -> int:
     failure one line and 1, Ctrl-C 130; numeric warnings never precede the line.
     """
     try:
-        return _run_reporting(label, call)
+        with _interrupt.policy():  # in force already under main; python -m icsus.demo too
+            return _run_reporting(label, call)
     except SystemExit:  # a command's own exit (it printed its line)
         raise
     except BaseException:
