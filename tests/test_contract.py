@@ -222,7 +222,8 @@ def test_ride_api_speed_range():
 
 @pytest.mark.parametrize(
     ("name", "setting"),
-    [("bump", "v=1e30"), ("road", "v=500"), ("bump", "height=5"), ("bump", "height=-2")],
+    [("bump", "v=1e30"), ("road", "v=500"), ("bump", "height=5"), ("bump", "height=-2")]
+    + [("harmonic", "amplitude=3"), ("harmonic", "v=900")],
 )
 def test_road_settings_outside_the_physical_range(capsys, name, setting):
     code, _, err = _cli(capsys, "simulate", "--model", "conventional", "--maneuver", name,

@@ -518,6 +518,8 @@ class Harmonic(Maneuver):
                 f"{self.name}: setting target={self.target!r} is not one of {', '.join(_HARMONIC_TARGETS)}"
             )
         _finite(self.name, "amplitude", self.amplitude)
+        if self.target in ("zr1", "zr2", "road"):  # a road height, not a force
+            _road_height(self.name, "amplitude", self.amplitude)
         _finite(self.name, "frequency", self.frequency, positive=True)
         if self.v is not None:
             _speed_setting(self.name, self.v)
