@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import pkgutil
 import sys
@@ -77,7 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     the parser loads the commands, while a command runs or while it cleans up is one line
     "icsus: interrupted" and exit status 130.
     """
-    with _interrupt.policy():
+    with _interrupt.policy(), _own_memory_limit():
         try:
             parser = build_parser()
         except KeyboardInterrupt:
@@ -92,6 +93,20 @@ def main(argv: list[str] | None = None) -> int:
         return run_reporting(label, lambda: args.func(args))
 
 
+@contextlib.contextmanager
+def _own_memory_limit():
+    """Each command starts from the default memory limit (its own --max-memory sets another)
+    and leaves the caller's as it was: a limit never leaks from one command to the next."""
+    from .. import limits
+
+    saved = limits._override
+    limits.set_max_memory(None)
+    try:
+        yield
+    finally:
+        limits._override = saved
+
+
 def run_reporting(label: str, call: Callable[[], int | None]) -> int:
     """Run ``call`` under the exit-status contract, for the CLI and ``python -m icsus.demo``.
 
@@ -99,7 +114,8 @@ def run_reporting(label: str, call: Callable[[], int | None]) -> int:
     failure one line and 1, Ctrl-C 130; numeric warnings never precede the line.
     """
     try:
-        return _run_reporting(label, call)
+        with _interrupt.policy():  # in force already under main; python -m icsus.demo too
+            return _run_reporting(label, call)
     except SystemExit:  # a command's own exit (it printed its line)
         raise
     except BaseException:
