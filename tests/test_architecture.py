@@ -30,12 +30,14 @@ LAYERS = ("core", "inputs", "plot", "engine", "analysis", "interface")
 LAYER_MAP: dict[str, tuple[str, str]] = {
     # core: errors, limits and the output layer every other layer writes through
     "errors": ("core", ""),
+    "interrupt": ("core", ""),  # the Ctrl-C policy, installed before anything heavy is imported
     "limits": ("core", ""),
     "quantity": ("core", ""),
     "extras": ("core", ""),
     "io": ("core", "io"),
     # inputs: what a run is asked (parameters, manoeuvres, road, the metrics it reports)
     "params": ("inputs", "params"),
+    "formula": ("inputs", "params"),  # derived values as formulas ([derived]), an ast whitelist
     "road": ("inputs", "inputs"),
     "maneuvers": ("inputs", "inputs"),
     "metrics": ("inputs", "inputs"),
@@ -62,6 +64,8 @@ LAYER_MAP: dict[str, tuple[str, str]] = {
     "gsa": ("analysis", "analysis"),
     "distributed": ("analysis", "analysis"),
     "ride": ("analysis", "analysis"),
+    "validity": ("analysis", "analysis"),  # the one definition of the validity warnings
+    "verdict": ("analysis", "analysis"),  # the layouts of one set compared (compare, report)
     "steering": ("analysis", "analysis"),
     "checkup": ("analysis", "analysis"),
     "thesis_figures": ("analysis", "analysis"),
@@ -104,9 +108,16 @@ LONG_FUNCTIONS = {
     "src/icsus/mjcf.py::mjcf_model": "outside this change's modules: split it at the layout change",
     "src/icsus/statics.py::equilibrium": "outside this change's modules: split it at the layout change",
     "derivation/exact.py::derive": "owned by a parallel change (derivation components)",
-    "derivation/family.py::spec": "owned by a parallel change (derivation components)",
     "derivation/mechanics.py::derive": "owned by a parallel change (derivation components)",
     "derivation/verify.py::derived_equations": "owned by a parallel change (derivation components)",
+    # merged from the parallel steering and own-bike changes; split them at the layout change
+    "src/icsus/cli/steering.py::register": "argparse options of the steering command, one per line",
+    "src/icsus/report/steering.py::conclusions": "merged from a parallel change (steering report)",
+    "src/icsus/steering.py::analyse": "merged from a parallel change (steering mobility)",
+    "src/icsus/steering.py::_solve_bump_steer": "merged from a parallel change (IPOPT problem)",
+    "src/icsus/verdict.py::verdict": "merged from a parallel change (the verdict table)",
+    "derivation/steering.py::geometry": "merged from a parallel change (five linkage layouts)",
+    "tests/test_steering.py::_independent": "the independent scipy loop, kept in one piece to read",
 }
 
 

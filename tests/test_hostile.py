@@ -1164,6 +1164,6 @@ def test_a_memory_limit_never_leaks_into_the_next_command(capsys, tmp_path):
         "--setting", "v=1000", "--max-memory", "1 kB",
     )  # fmt: skip
     assert code == 2 and "physical range" in err  # refused before --max-memory is applied
-    assert limits._override is None
+    assert limits.memory_override is None
     code, err = _main(capsys, *base, "--quiet", "--out", str(tmp_path / "s.nc"))
     assert code == 0, err

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 # first: when icsus is the program, a Ctrl-C during the heavy imports is one line, exit 130
 from . import (
-    _interrupt,  # noqa: F401  (icsus._interrupt.during_startup runs on import)
+    interrupt,  # noqa: F401  (icsus.interrupt.during_startup runs on import)
     linear,
     maneuvers,
     metrics,

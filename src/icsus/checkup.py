@@ -180,7 +180,7 @@ def drive_switch(ps: ParameterSet, drive: str | None) -> tuple[ParameterSet, str
     """``ps`` with the rear drive ``drive`` (None keeps its own), and a sentence saying what was
     switched: a shaft set made a chain one gets the estimated sprockets of :data:`NEW_SET_CHAIN`,
     a chain set made a shaft one the shaft values (:data:`icsus.params.SHAFT_VALUES`)."""
-    from .params import _SHAFT_SOURCE, SHAFT_VALUES
+    from .params import SHAFT_SOURCE, SHAFT_VALUES
 
     if drive is None or drive == ps.drive:
         return ps, f"drive {ps.drive}, as the source" + (" (--drive)" if drive else "")
@@ -197,7 +197,7 @@ def drive_switch(ps: ParameterSet, drive: str | None) -> tuple[ParameterSet, str
         )
     else:
         keep |= SHAFT_VALUES
-        srcs |= dict.fromkeys(SHAFT_VALUES, _SHAFT_SOURCE)
+        srcs |= dict.fromkeys(SHAFT_VALUES, SHAFT_SOURCE)
         note = (
             f"drive switched by --drive from {ps.drive} to shaft: the sprocket geometry is dropped"
         )

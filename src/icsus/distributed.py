@@ -620,9 +620,9 @@ def _open_store(
         pass
     except OSError as err:  # a full disk, a read-only folder: one line naming the store
         if not path.exists():
-            from .io import _os_error
+            from .io import os_error
 
-            raise _os_error("--store", os.fspath(path), err) from None
+            raise os_error("--store", os.fspath(path), err) from None
     if not path.exists():  # pragma: no cover - rename failed without a racing creator
         raise ParameterError(f"cannot create the sweep store {path}")
     return _open_store(path, defn, values, chunk_size)
@@ -872,7 +872,7 @@ def _compute(
                         f"({type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else 'no reply'})"
                     ) from None
             else:
-                from ._interrupt import shielded
+                from .interrupt import shielded
 
                 with shielded():  # the workers inherit SIGINT blocked: Ctrl-C is the driver's
                     cluster = stack.enter_context(

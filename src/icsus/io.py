@@ -112,7 +112,7 @@ def _short(name: str) -> str:
     return name.encode("utf-8", "surrogateescape")[:80].decode("utf-8", "ignore")
 
 
-def _os_error(label: str, shown: str, err: OSError) -> OutputError:
+def os_error(label: str, shown: str, err: OSError) -> OutputError:
     why = err.strerror or (str(err).splitlines() or [type(err).__name__])[0]
     if err.errno == errno.ENOSPC:
         why = "no space left on the device"
@@ -154,7 +154,7 @@ def atomic_path(final: str | os.PathLike[str]) -> Iterator[Path]:
             prefix=f".{_short(final.stem)}.", suffix=f".tmp{final.suffix[:16]}", dir=folder
         )
     except OSError as err:
-        raise _os_error("output file", os.fspath(final), err) from None
+        raise os_error("output file", os.fspath(final), err) from None
     os.close(fd)
     tmp = Path(name)
     tmp.unlink()  # writers such as zarr or some netCDF back ends refuse an existing file
@@ -259,7 +259,7 @@ class Output:
             tmp = parent / f".{_short(name)}.{uuid.uuid4().hex[:12]}.tmp"
             tmp.mkdir()
         except OSError as err:
-            raise _os_error(self.label, self.spec, err) from None
+            raise os_error(self.label, self.spec, err) from None
         try:
             yield tmp
             missing = [n for n in self.names if not (tmp / n).is_file()]
@@ -267,7 +267,7 @@ class Output:
                 raise RuntimeError(f"the writer did not create {', '.join(missing)}")
             self._commit(tmp)
         except OSError as err:
-            raise _os_error(self.label, self.spec, err) from None
+            raise os_error(self.label, self.spec, err) from None
         finally:
             shutil.rmtree(tmp, ignore_errors=True)
 

@@ -53,7 +53,7 @@ MIN_SPEED = 0.01
 MAX_ROAD_HEIGHT = 1.0
 """Largest height of a road feature (bump, pothole, harmonic road amplitude) accepted [m]."""
 
-_override: float | None = None
+memory_override: float | None = None
 
 
 def check_speed(value: object, label: str = "--speed") -> float:
@@ -111,13 +111,13 @@ def _machine_bytes() -> float:
 
 def memory_limit() -> float:
     """Bytes one request may allocate: ``--max-memory`` if set, else the default fraction."""
-    return _override if _override is not None else DEFAULT_FRACTION * _machine_bytes()
+    return memory_override if memory_override is not None else DEFAULT_FRACTION * _machine_bytes()
 
 
 def set_max_memory(limit: float | str | None) -> None:
     """Set (a byte count or a string such as ``"4 GB"``) or reset (None) the memory limit."""
-    global _override
-    _override = None if limit is None else parse_bytes(limit, "--max-memory")
+    global memory_override
+    memory_override = None if limit is None else parse_bytes(limit, "--max-memory")
 
 
 def parse_bytes(text: float | str, label: str = "--max-memory") -> float:

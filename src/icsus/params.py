@@ -201,7 +201,7 @@ SPROCKET_NAMES = ("xs2", "zs2", "rs1", "rs2")
 #: exists for any swingarm longer than 0.1 m and carries a tension Tc = Ft2 rho2/rs2 of the
 #: order of a real chain's.
 SHAFT_VALUES: dict[str, float] = {"xs2": 0.0, "zs2": 0.0, "rs1": 0.0, "rs2": 0.1}
-_SHAFT_SOURCE = "shaft drive (the thesis's assumption): engine sprocket a point at the pivot"
+SHAFT_SOURCE = "shaft drive (the thesis's assumption): engine sprocket a point at the pivot"
 
 
 def drive_of(values: Mapping[str, Any]) -> str:
@@ -242,7 +242,7 @@ def is_shaft_set(params: Mapping[str, Any]) -> bool:
     whose engine sprocket is a point at the pivot (:func:`drive_of`)."""
     sources = getattr(params, "sources", None)
     if sources is not None and all(n in sources for n in SPROCKET_NAMES):
-        return all(sources[n] == _SHAFT_SOURCE for n in SPROCKET_NAMES)
+        return all(sources[n] == SHAFT_SOURCE for n in SPROCKET_NAMES)
     return drive_of(params) == "shaft"
 
 
@@ -669,7 +669,7 @@ def value_kinds(params: Mapping[str, float]) -> dict[str, list[str]]:
         src = str(sources.get(n, ""))
         if n in formulas:
             out["derived"].append(n)
-        elif src.startswith(_DEFAULT_PREFIX) or src == _SHAFT_SOURCE:
+        elif src.startswith(_DEFAULT_PREFIX) or src == SHAFT_SOURCE:
             out["default"].append(n)
         else:
             out["given"].append(n)
@@ -917,7 +917,7 @@ def _no_constant(name: str) -> float:
     raise json.JSONDecodeError(f"{name} is not a JSON value", name, 0)
 
 
-def _parse_overrides(overrides: Mapping[str, Any] | Sequence[str]) -> dict[str, Any]:
+def parse_overrides(overrides: Mapping[str, Any] | Sequence[str]) -> dict[str, Any]:
     """``{"k": 5e4}`` or ``["k=50 N/mm", ...]`` (the CLI's ``--set``) as a dict."""
     if isinstance(overrides, Mapping):
         return dict(overrides)
@@ -1040,9 +1040,9 @@ def load_params(
         for n in SPROCKET_NAMES:
             formulas.pop(n, None)
         values.update(SHAFT_VALUES)
-        sources.update(dict.fromkeys(SHAFT_VALUES, _SHAFT_SOURCE))
+        sources.update(dict.fromkeys(SHAFT_VALUES, SHAFT_SOURCE))
     if overrides is not None:
-        ovr = _parse_overrides(overrides)
+        ovr = parse_overrides(overrides)
         if stated == "shaft" and (layers or drive is not None):  # a set that states a shaft
             moved = [
                 n

@@ -85,7 +85,7 @@ RIDE_QUANTITIES: dict[str, tuple[str, str]] = {
 }
 
 #: a_v, the ISO 2631-1 vibration total value over the seat axes (not a PSD: a sum of two).
-_A_V = ("a_v", "m/s^2", "ISO 2631-1 vibration total value at the seat, comfort factors (x, y, z)")
+A_V = ("a_v", "m/s^2", "ISO 2631-1 vibration total value at the seat, comfort factors (x, y, z)")
 
 # model outputs each quantity is built from (theta for the small-angle check)
 _OUTPUTS = ("yddot", "thetaddot", "R1", "R2", "Dh1", "Dh2", "theta")
@@ -277,7 +277,7 @@ class RideResult:
             "patch_m": {"1": self.patch[0], "2": self.patch[1]},
             "rms": rms,
             "units": {k: u for k, (u, _) in RIDE_QUANTITIES.items()}
-            | {_A_V[0]: _A_V[1]}
+            | {A_V[0]: A_V[1]}
             | ({"vdv_seat": "m/s^1.75"} if self.vdv_seat is not None else {}),
             "a_v": num(self.rms.get("a_v")),
             "comfort": self.comfort,

@@ -73,7 +73,7 @@ def iso8608_harmonics(
         Spatial frequencies [cycles/m], amplitudes sqrt(2 Gd(n) dn) [m] and phases [rad].
     """
     x, _ = iso8608_profile(road_class, length_m, dx_m, seed=seed, n_min=n_min, n_max=n_max)
-    return _harmonics(_class_psd(road_class), x.size, float(dx_m), int(seed), n_min, n_max)
+    return _harmonics(class_psd(road_class), x.size, float(dx_m), int(seed), n_min, n_max)
 
 
 class RoadSignals(NamedTuple):
@@ -106,7 +106,7 @@ def _finite_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
     return a
 
 
-def _class_psd(road_class: str) -> float:
+def class_psd(road_class: str) -> float:
     try:
         return ISO8608_CLASSES[road_class]
     except (KeyError, TypeError):
@@ -130,7 +130,7 @@ def road_psd(n: ArrayLike, road_class: str) -> NDArray[np.float64]:
     numpy.ndarray
         Gd(n) in m^3 (m^2 per cycle/m), same shape as ``n``.
     """
-    g0 = _class_psd(road_class)
+    g0 = class_psd(road_class)
     nn = _finite_array("n", n)
     if np.any(nn <= 0.0):
         raise ManeuverError("n must be > 0 cycles/m (the PSD is unbounded at n = 0)")
@@ -179,7 +179,7 @@ def iso8608_profile(
     x, z : numpy.ndarray
         Positions 0, dx, ..., <= length_m in m and road heights in m.
     """
-    g0 = _class_psd(road_class)
+    g0 = class_psd(road_class)
     length = _number("length_m", length_m, "m", positive=True)
     dx = _number("dx_m", dx_m, "m", positive=True)
     lo = _number("n_min", n_min, "cycles/m", positive=True)

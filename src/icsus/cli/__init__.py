@@ -10,7 +10,7 @@ import sys
 import warnings
 from collections.abc import Callable
 
-from .. import _interrupt
+from .. import interrupt
 from ..errors import IcsusError, MissingExtraError, SimulationError
 
 __all__ = ["main", "build_parser", "run_reporting"]
@@ -74,15 +74,15 @@ def _quiet_numerics():
 def main(argv: list[str] | None = None) -> int:
     """The ``icsus`` program: parse ``argv`` (default ``sys.argv[1:]``) and run the command.
 
-    The Ctrl-C policy (:mod:`icsus._interrupt`) is the first thing installed: a Ctrl-C while
+    The Ctrl-C policy (:mod:`icsus.interrupt`) is the first thing installed: a Ctrl-C while
     the parser loads the commands, while a command runs or while it cleans up is one line
     "icsus: interrupted" and exit status 130.
     """
-    with _interrupt.policy(), _own_memory_limit():
+    with interrupt.policy(), _own_memory_limit():
         try:
             parser = build_parser()
         except KeyboardInterrupt:
-            return _interrupt.report()
+            return interrupt.report()
         argv = sys.argv[1:] if argv is None else list(argv)
         args = parser.parse_args(argv)
         args.argv = argv  # the command line, for the provenance of what it writes
@@ -99,12 +99,12 @@ def _own_memory_limit():
     and leaves the caller's as it was: a limit never leaks from one command to the next."""
     from .. import limits
 
-    saved = limits._override
+    saved = limits.memory_override
     limits.set_max_memory(None)
     try:
         yield
     finally:
-        limits._override = saved
+        limits.memory_override = saved
 
 
 def run_reporting(label: str, call: Callable[[], int | None]) -> int:
@@ -114,13 +114,13 @@ def run_reporting(label: str, call: Callable[[], int | None]) -> int:
     failure one line and 1, Ctrl-C 130; numeric warnings never precede the line.
     """
     try:
-        with _interrupt.policy():  # in force already under main; python -m icsus.demo too
+        with interrupt.policy():  # in force already under main; python -m icsus.demo too
             return _run_reporting(label, call)
     except SystemExit:  # a command's own exit (it printed its line)
         raise
     except BaseException:
-        if _interrupt.interrupted():  # a Ctrl-C a library turned into another error
-            return _interrupt.report()
+        if interrupt.interrupted():  # a Ctrl-C a library turned into another error
+            return interrupt.report()
         raise
 
 
@@ -132,16 +132,16 @@ def _run_reporting(label: str, call: Callable[[], int | None]) -> int:
             warnings.simplefilter("ignore", RuntimeWarning)
             status = int(call() or 0)
     except KeyboardInterrupt:
-        return _interrupt.report()
+        return interrupt.report()
     except (IcsusError, SimulationError):
-        if _interrupt.interrupted():  # e.g. an integration CasADi reports as failed
-            return _interrupt.report()
+        if interrupt.interrupted():  # e.g. an integration CasADi reports as failed
+            return interrupt.report()
         return _report_error(label, sys.exc_info()[1])
     except BrokenPipeError:  # e.g. `icsus verify | head`
         sys.stderr.close()
         return 0
-    if _interrupt.interrupted():  # a Ctrl-C swallowed on the way (a result is not trusted)
-        return _interrupt.report()
+    if interrupt.interrupted():  # a Ctrl-C swallowed on the way (a result is not trusted)
+        return interrupt.report()
     return status
 
 

@@ -247,10 +247,10 @@ def resolve(args: argparse.Namespace) -> tuple[Model, Any]:
         getattr(args, "drive", None),
     )
     if overrides:  # a --set the model does not use would change nothing: refused
-        from ..params import _parse_overrides, check_model_use
+        from ..params import parse_overrides, check_model_use
 
         title = f"model {m.name} ({m.kinematics}, {m.wheels} wheels)"
-        check_model_use(title, m.parameter_names, ps, _parse_overrides(overrides), "--set")
+        check_model_use(title, m.parameter_names, ps, parse_overrides(overrides), "--set")
     return m, ps
 
 

@@ -105,11 +105,11 @@ def print_table(vd) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..road import _class_psd
+    from ..road import class_psd
     from .common import load_param_spec
 
     for c in args.road_class:
-        _class_psd(c)  # an unknown class is refused before anything is computed
+        class_psd(c)  # an unknown class is refused before anything is computed
     out = plan_out(args, "compare.nc")
     if getattr(args, "max_memory", None) is not None:
         from ..limits import set_max_memory

@@ -101,12 +101,12 @@ def run(args: argparse.Namespace, model: Any, params: Any, maneuver: Any, varies
             progress=progress,
         )
     except KeyboardInterrupt:
-        from .. import _interrupt
+        from .. import interrupt
 
         end = "\n" if shown else ""  # end the progress line before the message
         shown.clear()
         raise SystemExit(
-            _interrupt.report(
+            interrupt.report(
                 f"{end}icsus sweep: interrupted; finished chunks are in {args.store}: "
                 "run the same command again to resume"
             )

@@ -113,7 +113,7 @@ def _listening(proc: subprocess.Popen, port: int, timeout: float = 300.0) -> boo
     return False
 
 
-def _interrupt(signum, frame) -> None:
+def interrupt(signum, frame) -> None:
     raise KeyboardInterrupt
 
 
@@ -157,7 +157,7 @@ def run(args: argparse.Namespace) -> int:
         ]
         proc = subprocess.Popen(cmd, cwd=folder, stdout=subprocess.DEVNULL, stderr=sys.stderr)
         for sig in (signal.SIGTERM, signal.SIGINT):  # stopping the command stops its server,
-            signal.signal(sig, _interrupt)  # even where SIGINT came in ignored (a background job)
+            signal.signal(sig, interrupt)  # even where SIGINT came in ignored (a background job)
         try:
             if not _listening(proc, port):
                 raise SimulationError(f"the Voila server on port {port} did not start")

@@ -160,7 +160,7 @@ def run(args: argparse.Namespace) -> int:
         f"{res.speed:g} m/s, {res.band[0]:g}-{res.band[1]:g} Hz, {res.method} method, "
         f"contact patches {res.patch[0]:g}/{res.patch[1]:g} m"
     )
-    rows = dict(_ride.RIDE_QUANTITIES) | {_ride._A_V[0]: _ride._A_V[1:]}
+    rows = dict(_ride.RIDE_QUANTITIES) | {_ride.A_V[0]: _ride.A_V[1:]}
     for k, (unit, meaning) in rows.items():
         err = res.stderr.get(k)
         pm = f" +- {err:.2g}" if err is not None and math.isfinite(err) else ""
