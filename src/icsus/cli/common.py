@@ -247,7 +247,7 @@ def resolve(args: argparse.Namespace) -> tuple[Model, Any]:
         getattr(args, "drive", None),
     )
     if overrides:  # a --set the model does not use would change nothing: refused
-        from ..params import parse_overrides, check_model_use
+        from ..params import check_model_use, parse_overrides
 
         title = f"model {m.name} ({m.kinematics}, {m.wheels} wheels)"
         check_model_use(title, m.parameter_names, ps, parse_overrides(overrides), "--set")
