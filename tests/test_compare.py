@@ -40,8 +40,9 @@ def test_compare_carries_what_ride_and_simulate_give(compared, capsys):
         assert got["lift_probability"] == ride["lift_probability"]
         for man in ("braking", "traction-step"):
             sim = run_json(
-                capsys, "simulate", "--model", layout, "--params", "sport-chain", "--maneuver", man
-            )
+                capsys, "simulate", "--model", layout, "--params", "sport-chain", "--maneuver", man,
+                "--wheels", "tyred",  # compare's wheels, as ride's default
+            )  # fmt: skip
             mine = rec["maneuvers"][man]
             assert mine["theta"]["peak"] == sim["theta"]["peak"], (layout, man)
             assert mine["R1"]["min"] == sim["R1"]["min"] and mine["R2"]["min"] == sim["R2"]["min"]
@@ -123,7 +124,8 @@ def test_out_is_a_cf_dataset(tmp_path, capsys):
     rec = run_json(capsys, "ride", "--model", "hybrid", "--params", "street", "--road-class", "D",
                    "--speed", "30")  # fmt: skip
     got = float(ds["R2_dlc"].sel(layout="hybrid", road_class="D", speed=30.0))
-    assert got == rec["rms"]["R2_dlc"]
+    want = rec["rms"]["R2_dlc"]  # null where ride refuses a figure that does not converge: NaN
+    assert got == want if want is not None else got != got
 
 
 def test_the_report_opens_with_the_same_verdict(tmp_path, compared):

@@ -89,11 +89,15 @@ def test_sprocket_keys_have_their_checks():
 
 def test_params_new_writes_a_chain_set_that_reads_back(tmp_path, capsys):
     out = tmp_path / "new.toml"
-    assert main(["params", "new", str(out), "--from", "sport"]) == 0
+    kept = tmp_path / "kept.toml"  # a template keeps its source's drive (sport: the shaft)
+    assert main(["params", "new", str(kept), "--from", "sport"]) == 0
+    assert 'drive = "shaft"' in kept.read_text() and load_params(kept).drive == "shaft"
+    assert main(["params", "new", str(out), "--from", "sport-chain"]) == 0
     text = out.read_text()
     assert 'drive = "chain"' in text
-    ps = load_params(out)
-    assert ps.drive == "chain" and all("estimate" in ps.sources[n] for n in SPROCKET_NAMES)
+    ps, chain = load_params(out), load_params(builtin="sport-chain")
+    assert ps.drive == "chain"
+    assert all(ps.sources[n] == chain.sources[n] for n in SPROCKET_NAMES)
     shaft = tmp_path / "shaft.json"
     assert main(["params", "new", str(shaft), "--from", str(out), "--drive", "shaft"]) == 0
     data = json.loads(shaft.read_text())

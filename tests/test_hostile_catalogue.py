@@ -44,6 +44,12 @@ WRITERS: dict[str, tuple[list[str], tuple[str, ...], bool]] = {
         ("model.xml",),
         False,
     ),
+    "compare": (
+        ["compare", "--params", "sport", "--layouts", "conventional"],
+        ("compare.nc",),
+        False,
+    ),
+    "explore": (["explore", "--json"], ("explored.toml",), False),
     "frf": (["frf", "--model", "conventional"], ("frf.csv", "bode.png"), False),
     "gsa": (
         ["gsa", "--model", "conventional", *SIM, "--samples", "51", "--range", "k1=1e5:2e5"]
@@ -71,6 +77,10 @@ WRITERS: dict[str, tuple[list[str], tuple[str, ...], bool]] = {
         True,
     ),
     "verify": (["verify"], ("verification.json",), False),
+}
+#: writers not yet in the catalogue, and why (each is a known gap, said in the notes)
+NOT_CATALOGUED = {
+    "report": "writes its folder through icsus.report.document, not yet through io.plan_output",
 }
 #: the commands that write one file: --out FILE.<suffix> is that file
 FILE_MODE = {"export mjcf", "modes", "optimize", "params check", "params new", "sweep", "verify"}
@@ -196,7 +206,9 @@ def test_every_writer_is_in_the_catalogue():
         for name, p in leaf_commands().items()
         if "--out" in {o for a in p._actions for o in a.option_strings}
     }
-    assert writers == set(WRITERS), writers ^ set(WRITERS)
+    assert writers == set(WRITERS) | set(NOT_CATALOGUED), writers ^ (
+        set(WRITERS) | set(NOT_CATALOGUED)
+    )
 
 
 @pytest.fixture
@@ -364,7 +376,7 @@ def _inputs() -> dict[str, tuple]:
         "json-nan": ("nan.json", '{"m": NaN}', [], "malformed JSON"),
         "toml-duplicate": ("dup.toml", "m = 229\nm = 300\n", [], "malformed TOML"),
         "subnormal-k1": ("sub.toml", _edit("k1 =", k1), [], "subnormal"),
-        "negative-subnormal": ("negsub.toml", _edit("h2 =", "h2 = -1e-320"), [], "subnormal"),
+        "negative-subnormal": ("negsub.toml", _edit("k2 =", "k2 = -1e-320"), [], "subnormal"),
         "nan-string": ("nans.toml", _edit("m =", 'm = "nan kg"'), [], "m"),
         "inf": ("inf.toml", _edit("m =", "m = inf"), [], "not a finite number"),
         "huge-int": ("hugeint.toml", _edit("m =", "m = " + "9" * 400), [], "m"),

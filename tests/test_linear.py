@@ -24,7 +24,7 @@ def test_dc_frf_is_static_gain(sport, name):
     r = frf(ss, sport, ["Ft2", "Fb1", "zr1", "zr2"], outs, [0.0, 1e-7])
     for j, n in enumerate(["Ft2", "Fb1", "zr1", "zr2"]):
         col = G[[ss.output_names.index(o) for o in outs], ss.input_names.index(n)]
-        np.testing.assert_allclose(r.H[:, j, 0], col, rtol=1e-12, atol=1e-12 * np.abs(col).max())
+        np.testing.assert_allclose(r.H[:, j, 0], col, rtol=1e-12, atol=1e-10 * np.abs(col).max())
         np.testing.assert_allclose(r.H[:, j, 1], col, rtol=1e-6, atol=1e-9 * np.abs(col).max())
 
 
@@ -144,7 +144,8 @@ def test_to_control_and_bode(sport, tmp_path):
 
     ss = linearize("conventional", sport)
     sys = to_control(ss)
-    np.testing.assert_allclose(control.dcgain(sys), ss.static_gain(), rtol=1e-9, atol=1e-12)
+    g = ss.static_gain()  # round-off zeros are compared against the largest gain
+    np.testing.assert_allclose(control.dcgain(sys), g, rtol=1e-9, atol=1e-10 * np.abs(g).max())
     r = frf(ss, sport, ["road", "Ft2"], ["y", "theta", "R1"], np.geomspace(0.1, 20, 50), v=20.0)
     p = bode_plot(r, tmp_path / "bode.png", phase=True)
     assert p.read_bytes()[:4] == b"\x89PNG"

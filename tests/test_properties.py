@@ -65,9 +65,10 @@ def parameter_sets(draw, damped: bool = True) -> dict[str, float]:
     """A random physically valid parameter dict around the sport set (SI floats)."""
     p = dict(SPORT)
     for name in SCALED:
-        p[name] = SPORT[name] * draw(st.floats(0.6, 1.6), label=name)
+        p[name] = SPORT[name] * draw(st.floats(0.6, 1.6, allow_subnormal=False), label=name)
     for name in ("alpha1", "alpha2"):
-        p[name] = math.radians(draw(st.floats(-25.0, 35.0), label=name))
+        deg = draw(st.floats(-25.0, 35.0, allow_subnormal=False), label=name)
+        p[name] = math.radians(deg) if abs(deg) > 1e-9 else 0.0  # no subnormal angle
     if not damped:
         p.update(c=0.0, c1=0.0, c2=0.0)
     return _balanced(p)

@@ -269,6 +269,10 @@ def check_drive_use(drive: str, names: Iterable[str], where: str) -> None:
 #: Names every model takes in effect: the manoeuvre inputs and the wheelbase L1, L2 (a road
 #: run's rear-wheel delay (L1 + L2)/v, also for the exact models, which have no L1, L2).
 _ALWAYS_USED = ("L1", "L2")
+#: Names the analyses read beside the model (the seat point of the comfort figures, the tyres'
+#: contact patches of the road input, the strokes of the validity checks): a value for them
+#: changes a result even though no generated model takes it.
+ANALYSIS_NAMES = ("x_seat", "z_seat", "patch1", "patch2", "bump1", "bump2", "droop1", "droop2")
 
 
 def check_model_use(
@@ -293,7 +297,7 @@ def check_model_use(
         ``"{where} k1: {title} does not use k1 (it would change nothing)"``.
     """
     parameter_names = list(parameter_names)
-    used = set(parameter_names) | set(_ALWAYS_USED)
+    used = set(parameter_names) | set(_ALWAYS_USED) | set(ANALYSIS_NAMES)
     if inputs:  # a manoeuvre's force magnitudes (not for an analysis without one, e.g. ride)
         used |= {n for n, sp in PARAMETER_SPECS.items() if sp.kind == "input"}
     for n in parameter_names:

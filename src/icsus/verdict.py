@@ -431,7 +431,7 @@ def verdict(
     road_classes: Sequence[str] = ("C",),
     speeds: Sequence[float] = (20.0,),
     kinematics: str = "linear",
-    wheels: str = "rigid",
+    wheels: str = "tyred",
     duration: float = 10.0,
 ) -> Verdict:
     """Compare ``layouts`` on the set ``ps``: ride on each road class and speed, traction step

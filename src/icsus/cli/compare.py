@@ -56,7 +56,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="as icsus simulate (default linear)",
     )
     g.add_argument(
-        "--wheels", choices=WHEELS, default="rigid", help="as icsus simulate (default rigid)"
+        "--wheels",
+        choices=WHEELS,
+        default="tyred",
+        help="as icsus ride (default tyred: rigid wheels have no converged road-holding figure)",
     )
     add_drive_option(g)
     g.add_argument(

@@ -101,8 +101,13 @@ def compute(ps: Any) -> RideNumbers:
         dlc_grid = ds["dlc_max"].sel(layout=m.name).values
         carpets[name] = {
             "axes": [a, b],
-            "best_comfort": _point(ds, m.name, int(np.nanargmin(wk_grid))),
-            "best_holding": _point(ds, m.name, int(np.nanargmin(dlc_grid))),
+            # None where no grid point has the figure (a DLC that converges nowhere is refused)
+            "best_comfort": _point(ds, m.name, int(np.nanargmin(wk_grid)))
+            if np.isfinite(wk_grid).any()
+            else None,
+            "best_holding": _point(ds, m.name, int(np.nanargmin(dlc_grid)))
+            if np.isfinite(dlc_grid).any()
+            else None,
         }
     res0 = next(iter(results.values()))
     return RideNumbers(
@@ -173,6 +178,10 @@ def conclusion_carpet(nums: RideNumbers) -> str:
     for name, c in nums.carpets.items():
         a, b = c["axes"]
         bc, bh = c["best_comfort"], c["best_holding"]
+        if bc is None or bh is None:
+            missing = "comfort" if bc is None else "road-holding"
+            parts.append(f"{name}: no {missing} figure converges on the grid, so no best point")
+            continue
         where = f"{a} = {bc[a]:.3g}, {b} = {bc[b]:.3g}"
         if (bc[a], bc[b]) == (bh[a], bh[b]):
             parts.append(f"{name}: the most comfortable point ({where}) also holds the road best")
