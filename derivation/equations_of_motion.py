@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from . import balances, chain_drive, free_bodies
+from . import balances, chain_drive, free_bodies, stops
 from .symbols import S
 
 __all__ = ["EquationsOfMotion", "chassis_substitution", "static_equilibrium", "derive"]
@@ -99,8 +99,10 @@ def derive(layout: free_bodies.Layout) -> EquationsOfMotion:
     wb = balances.derive()
     st = static_equilibrium(fb, wb)
     sub = chassis_substitution()
-    R1 = fb.R1.subs(st.preloads)
-    R2 = fb.R2.subs(st.preloads)
+    # the contact loads: the arms' plus the end stops' (zero at rest: the static position is
+    # off both stops), between wheel and chassis at the contacts (derivation/stops.py)
+    R1 = stops.with_stop(fb.R1.subs(st.preloads), 1, S.Dh1)
+    R2 = stops.with_stop(fb.R2.subs(st.preloads), 2, S.Dh2)
     heave = sp.Eq(wb.heave.lhs, wb.heave.rhs.subs({S.R1: R1, S.R2: R2}))
     pitch = sp.Eq(wb.pitch.lhs, wb.pitch.rhs.subs({S.R1: R1, S.R2: R2}))
     # both balances are explicit in the accelerations (mass matrix diag(m, I))
@@ -120,6 +122,11 @@ def derive(layout: free_bodies.Layout) -> EquationsOfMotion:
             "delta2",
         )
     }
+    stop = {
+        f"F_stop{i}": stops.stop_force(i, stops.wheel_travel(sub[getattr(S, f"Dh{i}")]))
+        for i in (1, 2)
+    }
+    springs |= stop
     return EquationsOfMotion(
         layout=layout,
         yddot=yddot,

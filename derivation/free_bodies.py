@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from . import kinematics
+from .nonlinear import DAMPERS, SPRINGS
 from .symbols import S
 
 __all__ = [
@@ -175,14 +176,16 @@ def spring_forces(
     zero = sp.S.Zero
     delta = -(ds1 + ds2)
     delta_dot = -(ds1dot + ds2dot)
+    # the laws of derivation/nonlinear.py: progressive springs, asymmetric blow-off dampers
     if layout.interconnection:
-        f_spring = S.F0 + S.k * delta if not layout.independent else S.k * delta
-        f_damper = S.c * delta_dot
+        pre = S.F0 if not layout.independent else zero
+        f_spring = SPRINGS["between"].force(delta, pre)
+        f_damper = DAMPERS["between"].force(delta_dot)
     else:
         f_spring = f_damper = zero
     if layout.independent:
-        f1s, f1d = S.F10 + S.k1 * (-ds1), S.c1 * (-ds1dot)
-        f2s, f2d = S.F20 + S.k2 * (-ds2), S.c2 * (-ds2dot)
+        f1s, f1d = SPRINGS["front"].force(-ds1, S.F10), DAMPERS["front"].force(-ds1dot)
+        f2s, f2d = SPRINGS["rear"].force(-ds2, S.F20), DAMPERS["rear"].force(-ds2dot)
     else:
         f1s = f1d = f2s = f2d = zero
     F = f_spring + f_damper

@@ -2,8 +2,9 @@
 
 The force/moment route of ``free_bodies`` -> ``balances`` (and :mod:`derivation.exact`) is derived a
 second time from energies: kinetic energy of the chassis (and the unsprung masses), the spring
-potentials ``F0*delta + k*delta**2/2`` (preload included), gravity, the Rayleigh dissipation
-``c*deltadot**2/2`` and the generalized forces of the traction/brake forces from the virtual work of
+potentials ``F0*delta + k*delta**2/2`` (preload included; the progressive and asymmetric laws of
+:mod:`derivation.nonlinear` and the end-stop potentials of :mod:`derivation.stops`), gravity, the
+Rayleigh dissipation ``c*deltadot**2/2`` and the generalized forces of the traction/brake forces from the virtual work of
 their contact points (points of the swingarm, ``v2pt_theory``); with tyred wheels the surge row
 gives the machine's acceleration and each unsprung mass's d'Alembert force ``-m_i Xddot`` does
 virtual work at its arm's axle. Preloads (and static tyre loads) are
@@ -23,7 +24,8 @@ from dataclasses import dataclass
 import sympy as sp
 from sympy.physics import mechanics as me
 
-from . import free_bodies, kinematics
+from . import free_bodies, kinematics, stops
+from .nonlinear import DAMPERS, SPRINGS
 from .symbols import S
 
 __all__ = ["LagrangeModel", "derive", "conservative_condition"]
@@ -59,19 +61,21 @@ def conservative_condition(layout: free_bodies.Layout | None = None) -> dict[str
 
 
 def _springs(layout, ds1, ds2):
+    """Potentials and dissipations of the spring-dampers: the laws of derivation/nonlinear.py."""
     delta, delta1, delta2 = -(ds1 + ds2), -ds1, -ds2
     V, D = sp.S.Zero, sp.S.Zero
     pre = []
     t = me.dynamicsymbols._t
     if layout.interconnection:
         f0 = S.F0 if not layout.independent else 0
-        V += f0 * delta + S.k * delta**2 / 2
-        D += S.c * sp.diff(delta, t) ** 2 / 2
+        V += SPRINGS["between"].potential(delta, f0)
+        D += DAMPERS["between"].dissipation(sp.diff(delta, t))
         if not layout.independent:
             pre.append(S.F0)
     if layout.independent:
-        V += S.F10 * delta1 + S.k1 * delta1**2 / 2 + S.F20 * delta2 + S.k2 * delta2**2 / 2
-        D += S.c1 * sp.diff(delta1, t) ** 2 / 2 + S.c2 * sp.diff(delta2, t) ** 2 / 2
+        V += SPRINGS["front"].potential(delta1, S.F10) + SPRINGS["rear"].potential(delta2, S.F20)
+        D += DAMPERS["front"].dissipation(sp.diff(delta1, t))
+        D += DAMPERS["rear"].dissipation(sp.diff(delta2, t))
         pre += [S.F10, S.F20]
     return V, D, pre
 
@@ -132,6 +136,7 @@ def derive(
     pivots = {}
     arms = {}
     ds = {}
+    travel = {}
     if kinematics_ == "exact":
         for i, sgn in ((1, 1), (2, -1)):
             xp, zp = getattr(S, f"xp{i}"), getattr(S, f"zp{i}")
@@ -149,6 +154,7 @@ def derive(
             C.v2pt_theory(P, N, A)
             contacts[i] = C
             ds[i] = d * (alpha - sgn * th - alpha0)  # relative angle phi_i - phi_i0
+            travel[i] = -(height - (S.H + zp - rho))  # exact wheel travel, compression positive
     else:
         kin = kinematics.derive()
         dh = {1: y - S.L1 * th - base[1], 2: y + S.L2 * th - base[2]}  # eqs 33-35
@@ -167,8 +173,10 @@ def derive(
             C = P.locatenew(f"C{i}", sgn * rx * A.x - h * A.z)
             C.v2pt_theory(P, N, A)
             contacts[i] = C
+            travel[i] = -dh[i]
     Vs, D, pre = _springs(layout, ds[1], ds[2])
     V += Vs
+    V += sp.Add(*[stops.stop_potential(i, travel[i]) for i in (1, 2)])  # the end stops
     forces = [(contacts[1], -S.Fb1 * N.x), (contacts[2], (S.Ft2 - S.Fb2) * N.x)]
     forces += _chain_forces(N, B, pivots[2], axles[2], contacts[2], arms[2])
     unknowns = list(pre)

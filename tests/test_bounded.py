@@ -1,0 +1,110 @@
+"""The bounded suspension (end stops, asymmetric dampers) against an independent half-car and closed forms.
+
+The reference (:mod:`tests._halfcar`) is written from the free bodies with numpy and scipy's
+``solve_ivp``; it shares no code with icsus or the derivation. The package's time histories of
+heave, pitch and the wheel loads must agree with it to 1e-4 of each signal's range.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from icsus import params as P
+from icsus.maneuvers import maneuver
+from icsus.model import model
+from icsus.simulate import simulate
+from tests._halfcar import HalfCar
+
+DURATION = 1.5
+T = np.linspace(0.0, DURATION, 751)
+
+
+def _bounded_sets():
+    """The built-in ``sport`` set and variants of its stops, travels, exponent and dampers."""
+    base = P.builtin("sport")
+    rng = np.random.default_rng(21)
+    out = [("sport", base)]
+    for j in range(2):
+        over = {
+            "bump1": rng.uniform(0.02, 0.05),
+            "droop1": rng.uniform(0.01, 0.03),
+            "bump2": rng.uniform(0.01, 0.04),
+            "droop2": rng.uniform(0.02, 0.05),
+            "kbump1": 10 ** rng.uniform(9, 11.5),
+            "ktop1": 10 ** rng.uniform(9, 11.5),
+            "kbump2": 10 ** rng.uniform(9, 11.5),
+            "ktop2": 10 ** rng.uniform(9, 12),
+            "n_stop": float(rng.choice([3.0, 5.0])),
+            "c_rebound": base["c"] * rng.uniform(1.5, 3.0),
+            "c1_rebound": base["c1"] * rng.uniform(1.5, 3.0),
+            "c2_rebound": base["c2"] * rng.uniform(1.5, 3.0),
+            "Ft2": rng.uniform(1000, 2500),
+        }
+        out.append((f"variant{j}", base.with_values(**over)))
+    return out
+
+
+SETS = _bounded_sets()
+
+
+def _signals(res) -> dict[str, np.ndarray]:
+    out = {n: res.states[:, i] for i, n in enumerate(res.state_names)}
+    out |= {n: res.outputs[:, i] for i, n in enumerate(res.output_names)}
+    return out
+
+
+@pytest.mark.parametrize("layout", ["interconnected", "conventional"])
+@pytest.mark.parametrize("label,ps", SETS, ids=[s[0] for s in SETS])
+def test_traction_step_matches_the_independent_half_car(layout, label, ps):
+    m = model(layout)
+    res = simulate(m, ps, maneuver("traction-step"), duration=DURATION, n_samples=len(T))
+    got = _signals(res)
+    ref = HalfCar(layout, dict(ps)).run(T, Ft2=ps["Ft2"])
+    for name in ("y", "theta", "R1", "R2", "F_stop1", "F_stop2", "q1", "q2"):
+        scale = max(np.ptp(ref[name]), 1e-3 if name in ("y", "theta", "q1", "q2") else 1.0)
+        np.testing.assert_allclose(got[name], ref[name], rtol=0, atol=1e-4 * scale, err_msg=name)
+    if layout == "interconnected":  # the stops are what bounds the pitch
+        assert np.max(np.abs(ref["F_stop1"])) + np.max(np.abs(ref["F_stop2"])) > 100.0
+
+
+def test_a_planted_error_in_the_stop_law_is_caught():
+    """The comparison can fail: the package's stop exponent off by one shows in the histories."""
+    ps = SETS[0][1]
+    res = simulate(
+        model("interconnected"), ps, maneuver("traction-step"), duration=DURATION, n_samples=len(T)
+    )
+    got = _signals(res)
+    ref = HalfCar("interconnected", dict(ps) | {"n_stop": ps["n_stop"] + 1}).run(T, Ft2=ps["Ft2"])
+    assert np.max(np.abs(got["theta"] - ref["theta"])) > 1e-3 * np.ptp(ref["theta"])
+
+
+def test_interconnected_pitch_settles_where_the_stops_balance_the_pitching_moment():
+    ps = P.builtin("sport")
+    # the pitch mode has no stiffness and its own damping only through the stops' coupling to
+    # heave: it rings down over some 20 s
+    res = simulate(
+        model("interconnected"), ps, maneuver("traction-step"), duration=30.0, n_samples=1501
+    )
+    s = _signals(res)
+    theta = s["theta"]
+    assert np.all(np.abs(theta) < 0.1)  # bounded (unbounded without stops)
+    tail = theta[res.t > 26.0]
+    assert np.ptp(tail) < 1e-6  # settled
+    # at rest under Ft2 the pitch balance I theta'' = L2 R2 - L1 R1 - H Ft2 = 0 holds with the
+    # stop forces inside R1, R2; without them the springs alone leave a moment the stops carry
+    R1, R2 = s["R1"][-1], s["R2"][-1]
+    moment = ps["L2"] * R2 - ps["L1"] * R1 - ps["H"] * ps["Ft2"]
+    assert abs(moment) < 1e-6 * ps["H"] * ps["Ft2"]
+    stop_moment = ps["L2"] * s["F_stop2"][-1] - ps["L1"] * s["F_stop1"][-1]
+    spring_moment = ps["L2"] * (R2 - s["F_stop2"][-1]) - ps["L1"] * (R1 - s["F_stop1"][-1])
+    assert stop_moment == pytest.approx(ps["H"] * ps["Ft2"] - spring_moment, rel=1e-6)
+    # the interconnection spring's force F gives the moment F (d2 L2/r2 - d1 L1/r1) = 0 on this
+    # pitch-free geometry, so the arms carry only the anti-squat share L2 h2 Ft2/r2 and the stops
+    # the rest of the traction moment H Ft2, whatever their law
+    anti_squat = ps["L2"] * ps["h2"] * ps["Ft2"] / ps["r2"]
+    assert stop_moment == pytest.approx(ps["H"] * ps["Ft2"] - anti_squat, rel=1e-6)
+    assert abs(stop_moment) > 0.2 * ps["H"] * ps["Ft2"]
+    # the reference settles at the same pitch
+    ref = HalfCar("interconnected", dict(ps)).run(res.t, Ft2=ps["Ft2"])
+    assert ref["theta"][-1] == pytest.approx(theta[-1], rel=1e-5)
