@@ -2,12 +2,14 @@
 
 The force/moment route of ``free_bodies`` -> ``balances`` (and :mod:`derivation.exact`) is derived a
 second time from energies: kinetic energy of the chassis (and the unsprung masses), the spring
-potentials ``F0*delta + k*delta**2/2`` (preload included; the progressive and asymmetric laws of
-:mod:`derivation.nonlinear` and the end-stop potentials of :mod:`derivation.stops`), gravity, the
-Rayleigh dissipation ``c*deltadot**2/2`` and the generalized forces of the traction/brake forces from the virtual work of
+potentials of the layout's elements (:meth:`derivation.elements.Element.potential`, preload
+included, e.g. ``F0*delta + k*delta**2/2``), gravity, their Rayleigh dissipation (e.g.
+``c*deltadot**2/2``) and the generalized forces of the traction/brake forces from the virtual work of
 their contact points (points of the swingarm, ``v2pt_theory``); with tyred wheels the surge row
 gives the machine's acceleration and each unsprung mass's d'Alembert force ``-m_i Xddot`` does
-virtual work at its arm's axle. Preloads (and static tyre loads) are
+virtual work at its arm's axle; the tyre pushes and never pulls, ``max(0, .)``, as in the force
+route. The end stops of :mod:`derivation.elements_stop` enter as potentials of the wheel travels.
+Preloads (and static tyre loads) are
 solved from this route's own static equilibrium. Tests compare the two routes; the mechanics
 derivation is kept out of ``make derive`` (tests only), the emitted models come from the faster
 force route.
@@ -24,11 +26,12 @@ from dataclasses import dataclass
 import sympy as sp
 from sympy.physics import mechanics as me
 
-from . import free_bodies, kinematics, stops
-from .nonlinear import DAMPERS, SPRINGS
+from . import free_bodies, kinematics
+from .elements import MOUNTS
+from .elements_stop import END_STOPS
 from .symbols import S
 
-__all__ = ["LagrangeModel", "derive", "conservative_condition"]
+__all__ = ["LagrangeModel", "derive", "conservative_condition", "element_energies"]
 
 
 @dataclass(frozen=True)
@@ -60,24 +63,16 @@ def conservative_condition(layout: free_bodies.Layout | None = None) -> dict[str
     return out
 
 
-def _springs(layout, ds1, ds2):
-    """Potentials and dissipations of the spring-dampers: the laws of derivation/nonlinear.py."""
-    delta, delta1, delta2 = -(ds1 + ds2), -ds1, -ds2
-    V, D = sp.S.Zero, sp.S.Zero
-    pre = []
+def element_energies(layout: free_bodies.Layout, ds1: sp.Expr, ds2: sp.Expr):
+    """Potential and Rayleigh dissipation of the layout's elements (preloads included), from the
+    same element list as the force route but through their energies, and the preloads."""
     t = me.dynamicsymbols._t
-    if layout.interconnection:
-        f0 = S.F0 if not layout.independent else 0
-        V += SPRINGS["between"].potential(delta, f0)
-        D += DAMPERS["between"].dissipation(sp.diff(delta, t))
-        if not layout.independent:
-            pre.append(S.F0)
-    if layout.independent:
-        V += SPRINGS["front"].potential(delta1, S.F10) + SPRINGS["rear"].potential(delta2, S.F20)
-        D += DAMPERS["front"].dissipation(sp.diff(delta1, t))
-        D += DAMPERS["rear"].dissipation(sp.diff(delta2, t))
-        pre += [S.F10, S.F20]
-    return V, D, pre
+    V, D = sp.S.Zero, sp.S.Zero
+    for e in layout.elements:
+        x = MOUNTS[e.mount].travel(ds1, ds2)
+        V += e.potential(x)
+        D += e.dissipation(sp.diff(x, t))
+    return V, D, list(layout.preloads)
 
 
 def _chain_forces(N, B, pivot, axle, contact, arm) -> list:
@@ -174,9 +169,9 @@ def derive(
             C.v2pt_theory(P, N, A)
             contacts[i] = C
             travel[i] = -dh[i]
-    Vs, D, pre = _springs(layout, ds[1], ds[2])
+    Vs, D, pre = element_energies(layout, ds[1], ds[2])
     V += Vs
-    V += sp.Add(*[stops.stop_potential(i, travel[i]) for i in (1, 2)])  # the end stops
+    V += sp.Add(*[e.potential(travel[i]) for i, e in END_STOPS.items()])  # the end stops
     forces = [(contacts[1], -S.Fb1 * N.x), (contacts[2], (S.Ft2 - S.Fb2) * N.x)]
     forces += _chain_forces(N, B, pivots[2], axles[2], contacts[2], arms[2])
     unknowns = list(pre)
@@ -187,10 +182,10 @@ def derive(
             mi = getattr(S, f"m{i}")
             bodies.append(me.Particle(f"wheel{i}", W, mi))
             V += mi * S.g * z
-            Ps = sp.Symbol(f"P{i}_static", real=True)
+            Ps = sp.Symbol(f"P{i}_static", positive=True)  # a loaded tyre: max(0, Ps) = Ps at rest
             unknowns.append(Ps)
             kt, ct = getattr(S, f"kt{i}"), getattr(S, f"ct{i}")
-            tyre = Ps + kt * (zr[i] - z) + ct * (zr[i].diff(t) - z.diff(t))
+            tyre = sp.Max(0, Ps + kt * (zr[i] - z) + ct * (zr[i].diff(t) - z.diff(t)))
             forces.append((W, tyre * N.z))
             # the wheel rides on its arm: its surge d'Alembert force acts at the arm's axle
             forces.append((axles[i], -mi * X.diff(t, 2) * N.x))

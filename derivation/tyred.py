@@ -13,7 +13,7 @@ those of :mod:`derivation.balances` with ``N_i`` for ``R_i``. The travels become
 
 with ``N_i0`` the static arm load. The contact is unilateral, ``max(0, P_i)``, as in the exact
 model (:mod:`derivation.exact`): a tyre unloaded to zero leaves the road. The end stops of
-:mod:`derivation.stops` act between each wheel and the chassis beside the arm load ``N_i``.
+:mod:`derivation.elements_stop` act between each wheel and the chassis beside the arm load ``N_i``.
 
 Whole-machine longitudinal inertia (:func:`longitudinal_inertia`): a traction or brake force
 accelerates the whole machine, ``a = (Ft2 - Fb1 - Fb2)/(m + m1 + m2)`` (the surge balance of all
@@ -34,7 +34,10 @@ from dataclasses import dataclass, replace
 
 import sympy as sp
 
-from . import balances, chain_drive, equations_of_motion, free_bodies, stops
+from . import balances, equations_of_motion, free_bodies
+from .algebra import linear_root
+from .components import DRIVES, Drive
+from .elements_stop import END_STOPS
 from .symbols import S
 
 __all__ = [
@@ -67,7 +70,7 @@ def wheel_balance(
     """Newton's law of one wheel (vertical forces: tyre up, weight and arm load down), solved for zddot."""
     P, N = sp.Dummy("P"), sp.Dummy("N")  # solved with placeholders: the balance is linear in zddot
     forces = [P, -mass * S.g, -N]
-    (sol,) = sp.solve(sp.Eq(mass * zddot, sp.Add(*forces)), zddot)
+    sol = linear_root(sp.Eq(mass * zddot, sp.Add(*forces)), zddot)
     return sol.subs({P: tyre_force, N: arm_force})
 
 
@@ -102,7 +105,7 @@ def longitudinal_inertia(
         axle_from_com = {1: (S.L1, S.rho1 - S.H), 2: (-S.L2, S.rho2 - S.H)}
     body = _unsprung_dalembert(axle_from_com)
     surge = balances.derive(body).surge  # m xddot = Ft2 - Fb1 - Fb2 - (m1 + m2) xddot
-    (a,) = sp.solve(surge, S.xddot)
+    a = linear_root(surge, S.xddot)
     arm = _unsprung_dalembert(axle_from_pivot)
     return LongitudinalInertia(
         acceleration=sp.factor(a), arm_loads={"front": arm[:1], "rear": arm[1:]}, body_loads=body
@@ -134,10 +137,11 @@ def tyre_force(static: sp.Expr, kt: sp.Symbol, ct: sp.Symbol, i: int) -> sp.Expr
     return static + kt * (zr - z) + ct * (zrd - zd)
 
 
-def derive(layout: free_bodies.Layout) -> TyredEquations:
+def derive(layout: free_bodies.Layout, drive: Drive = DRIVES["chain"]) -> TyredEquations:
+    """The linear tyred equations of a layout with a drive."""
     inertia = longitudinal_inertia()
     acc = {S.xddot: inertia.acceleration}
-    fb = chain_drive.free_bodies_with_chain(layout, inertia.arm_loads)
+    fb = drive.free_bodies(layout, inertia.arm_loads)
     fb = replace(fb, R1=fb.R1.subs(acc), R2=fb.R2.subs(acc))
     wb = balances.derive(inertia.body_loads)
     wb = replace(wb, heave=wb.heave.subs(acc), pitch=wb.pitch.subs(acc), surge=wb.surge.subs(acc))
@@ -145,9 +149,9 @@ def derive(layout: free_bodies.Layout) -> TyredEquations:
     sub = chassis_substitution()
     N1 = fb.R1.subs(st.preloads).subs(sub)
     N2 = fb.R2.subs(st.preloads).subs(sub)
-    # the end stops act between each wheel and the chassis beside the arm (derivation/stops.py)
-    W1 = stops.with_stop(N1, 1, sub[S.Dh1])
-    W2 = stops.with_stop(N2, 2, sub[S.Dh2])
+    # the end stops act between each wheel and the chassis beside the arm (elements_stop.py)
+    W1 = END_STOPS[1].with_stop(N1, sub[S.Dh1])
+    W2 = END_STOPS[2].with_stop(N2, sub[S.Dh2])
     yddot = wb.heave.rhs.subs({S.R1: W1, S.R2: W2}) / S.m
     thetaddot = wb.pitch.rhs.subs({S.R1: W1, S.R2: W2}) / S.I
     P1s = st.R1 + S.m1 * S.g

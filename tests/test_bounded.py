@@ -108,3 +108,58 @@ def test_interconnected_pitch_settles_where_the_stops_balance_the_pitching_momen
     # the reference settles at the same pitch
     ref = HalfCar("interconnected", dict(ps)).run(res.t, Ft2=ps["Ft2"])
     assert ref["theta"][-1] == pytest.approx(theta[-1], rel=1e-5)
+
+
+# --- the elements: force = dV/dx + dD/dv, through both routes --------------------------------
+
+import sympy as sp  # noqa: E402
+
+from derivation.elements_asymmetric_damper import AsymmetricDamper  # noqa: E402
+from derivation.elements_blowoff import BlowOffKnee  # noqa: E402
+from derivation.elements_progressive_spring import ProgressiveRate  # noqa: E402
+from derivation.elements_stop import END_STOPS  # noqa: E402
+from derivation.symbols import S  # noqa: E402
+
+_x, _v = sp.symbols("x v", real=True)
+ELEMENTS = [
+    AsymmetricDamper("front", S.c1, S.c1_rebound),
+    BlowOffKnee("front", S.c1, S.c1_rebound, S.v_knee1, S.blowoff1),
+    ProgressiveRate("front", S.k1, S.prog1),
+]
+
+
+@pytest.mark.parametrize("e", ELEMENTS, ids=lambda e: type(e).__name__)
+def test_element_force_is_the_derivative_of_its_energies(e):
+    rng = np.random.default_rng(4)
+    dV, dD = sp.diff(e.potential(_x), _x), sp.diff(e.dissipation(_v), _v)
+    assert e.potential(0) == 0 and e.dissipation(0) == 0
+    f = sp.lambdify([_x, _v, *e.parameters], e.force(_x, _v) - dV - dD)
+    for _ in range(50):
+        vals = rng.uniform(0.05, 3.0, len(e.parameters))
+        assert abs(f(rng.uniform(-2, 2), rng.uniform(-2, 2), *vals)) < 1e-12
+
+
+def test_damper_with_its_knee_is_the_documented_law():
+    """c v to the knee, c v_knee + blowoff c (v - v_knee) beyond; rebound alike with c_rebound."""
+    law = sum(e.damper_force(_v) for e in ELEMENTS[:2])
+    vals = {S.c1: 2000.0, S.c1_rebound: 5000.0, S.v_knee1: 0.1, S.blowoff1: 0.25}
+    f = sp.lambdify(_v, law.subs(vals))
+    assert f(0.05) == pytest.approx(100.0)
+    assert f(0.3) == pytest.approx(2000 * 0.1 + 0.25 * 2000 * 0.2)
+    assert f(-0.05) == pytest.approx(-250.0)
+    assert f(-0.3) == pytest.approx(-(5000 * 0.1 + 0.25 * 5000 * 0.2))
+
+
+def test_stop_force_and_potential():
+    e = END_STOPS[1]
+    q = sp.Symbol("q", real=True)
+    vals = {S.kbump1: 1e11, S.ktop1: 1e12, S.bump1: 0.03, S.droop1: 0.02, S.n_stop: 5.0}
+    F = sp.lambdify(q, e.force(q).subs(vals))
+    V = sp.lambdify(q, e.potential(q).subs(vals))
+    dV = sp.lambdify(q, sp.diff(e.potential(q), q).subs(vals))
+    assert F(0.0) == 0.0 and F(0.029) == 0.0 and F(-0.019) == 0.0
+    assert F(0.04) == pytest.approx(1e11 * 0.01**5)
+    assert F(-0.03) == pytest.approx(-1e12 * 0.01**5)
+    for qq in (0.035, 0.05, -0.025, -0.04, 0.0):
+        assert dV(qq) == pytest.approx(F(qq), abs=1e-12)
+    assert V(0.04) == pytest.approx(1e11 * 0.01**6 / 6)
