@@ -2,7 +2,7 @@
 # Do not edit by hand; run `make derive`.
 # Operation count after CSE: ode 477, outputs 487, statics 229.
 # Generator versions: casadi 3.8.2, ruff 0.17.7, sympy 1.14.0.
-# Body fingerprint (sha256): 3abe25974676950e2b28cb5be784408a75c6999a50a8c1e26f3f77ddd42c79c9
+# Body fingerprint (sha256): 7b4743d2c99f7636526275aa6a50ac779172e4b8ef300484698ae97840d61ced
 """Model 'conventional' (exact kinematics, tyred wheels): conventional (exact kinematics, tyred wheels): independent spring-dampers k1, c1 on the front lever and k2, c2 on the rear lever."""
 
 from __future__ import annotations
@@ -322,22 +322,22 @@ SYMBOLS = {
         "equation": "icsus",
     },
     "bump1": {
-        "description": "front compression (bump) travel from static to the bump stop, vertical at the wheel",
+        "description": "front wheel travel available in compression from static (stroke to the bump stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "bump2": {
-        "description": "rear compression (bump) travel from static to the bump stop, vertical at the wheel",
+        "description": "rear wheel travel available in compression from static (stroke to the bump stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "droop1": {
-        "description": "front extension (droop) travel from static to the top-out stop, vertical at the wheel",
+        "description": "front wheel travel available in extension from static (stroke to the top-out stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "droop2": {
-        "description": "rear extension (droop) travel from static to the top-out stop, vertical at the wheel",
+        "description": "rear wheel travel available in extension from static (stroke to the top-out stop)",
         "unit": "m",
         "equation": "icsus",
     },

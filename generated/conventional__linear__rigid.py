@@ -2,7 +2,7 @@
 # Do not edit by hand; run `make derive`.
 # Operation count after CSE: ode 214, outputs 222, statics 56.
 # Generator versions: casadi 3.8.2, ruff 0.17.7, sympy 1.14.0.
-# Body fingerprint (sha256): 8d09249f08eb24c8871f0d9c00e7215bd02494d97c7efd0de6d4658cd805b081
+# Body fingerprint (sha256): d092605dd821c33b546e3dc4407ed7a241372ef5207463f944c1f118b85a4bf2
 """Model 'conventional' (linear kinematics, rigid wheels): conventional: independent spring-dampers k1, c1 on the front lever and k2, c2 on the rear lever."""
 
 from __future__ import annotations
@@ -259,22 +259,22 @@ SYMBOLS = {
         "equation": "icsus",
     },
     "bump1": {
-        "description": "front compression (bump) travel from static to the bump stop, vertical at the wheel",
+        "description": "front wheel travel available in compression from static (stroke to the bump stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "bump2": {
-        "description": "rear compression (bump) travel from static to the bump stop, vertical at the wheel",
+        "description": "rear wheel travel available in compression from static (stroke to the bump stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "droop1": {
-        "description": "front extension (droop) travel from static to the top-out stop, vertical at the wheel",
+        "description": "front wheel travel available in extension from static (stroke to the top-out stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "droop2": {
-        "description": "rear extension (droop) travel from static to the top-out stop, vertical at the wheel",
+        "description": "rear wheel travel available in extension from static (stroke to the top-out stop)",
         "unit": "m",
         "equation": "icsus",
     },

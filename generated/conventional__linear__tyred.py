@@ -2,7 +2,7 @@
 # Do not edit by hand; run `make derive`.
 # Operation count after CSE: ode 261, outputs 268, statics 60.
 # Generator versions: casadi 3.8.2, ruff 0.17.7, sympy 1.14.0.
-# Body fingerprint (sha256): af907c78bd57b8a73d94f172e077aa9baa44b1e1f15313a571651929b08db0fd
+# Body fingerprint (sha256): ce725cf855c19c33b1fed0d33e2c0aaad5e0e9d0e8e459b263eb826b8cd4242c
 """Model 'conventional' (linear kinematics, tyred wheels): conventional (linear kinematics, tyred wheels): independent spring-dampers k1, c1 on the front lever and k2, c2 on the rear lever."""
 
 from __future__ import annotations
@@ -325,22 +325,22 @@ SYMBOLS = {
         "equation": "icsus",
     },
     "bump1": {
-        "description": "front compression (bump) travel from static to the bump stop, vertical at the wheel",
+        "description": "front wheel travel available in compression from static (stroke to the bump stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "bump2": {
-        "description": "rear compression (bump) travel from static to the bump stop, vertical at the wheel",
+        "description": "rear wheel travel available in compression from static (stroke to the bump stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "droop1": {
-        "description": "front extension (droop) travel from static to the top-out stop, vertical at the wheel",
+        "description": "front wheel travel available in extension from static (stroke to the top-out stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "droop2": {
-        "description": "rear extension (droop) travel from static to the top-out stop, vertical at the wheel",
+        "description": "rear wheel travel available in extension from static (stroke to the top-out stop)",
         "unit": "m",
         "equation": "icsus",
     },

@@ -2,7 +2,7 @@
 # Do not edit by hand; run `make derive`.
 # Operation count after CSE: ode 612, outputs 622, statics 335.
 # Generator versions: casadi 3.8.2, ruff 0.17.7, sympy 1.14.0.
-# Body fingerprint (sha256): a9519be7ec9e6ee5c07ce5c178e4943f762cd8a8011a5c1507ad2318de4de5d9
+# Body fingerprint (sha256): 4af4a89867ac361ec9984e03e364d54479bc196feb600cfa24c10ef4bc7d693b
 """Model 'hybrid' (exact kinematics, tyred wheels): hybrid (exact kinematics, tyred wheels): independent front/rear spring-dampers plus the interconnection k, c (Moreno Ramirez et al.)."""
 
 from __future__ import annotations
@@ -334,22 +334,22 @@ SYMBOLS = {
         "equation": "icsus",
     },
     "bump1": {
-        "description": "front compression (bump) travel from static to the bump stop, vertical at the wheel",
+        "description": "front wheel travel available in compression from static (stroke to the bump stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "bump2": {
-        "description": "rear compression (bump) travel from static to the bump stop, vertical at the wheel",
+        "description": "rear wheel travel available in compression from static (stroke to the bump stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "droop1": {
-        "description": "front extension (droop) travel from static to the top-out stop, vertical at the wheel",
+        "description": "front wheel travel available in extension from static (stroke to the top-out stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "droop2": {
-        "description": "rear extension (droop) travel from static to the top-out stop, vertical at the wheel",
+        "description": "rear wheel travel available in extension from static (stroke to the top-out stop)",
         "unit": "m",
         "equation": "icsus",
     },

@@ -2,7 +2,7 @@
 # Do not edit by hand; run `make derive`.
 # Operation count after CSE: ode 328, outputs 335, statics 98.
 # Generator versions: casadi 3.8.2, ruff 0.17.7, sympy 1.14.0.
-# Body fingerprint (sha256): d6c74e87f1788aedcc9d528b46f573869763873cf010b20fbbefe7726830c8dc
+# Body fingerprint (sha256): 5d4a6cde4bcd40259a0221c55c1d4f232a150cae3bea9aae7d1bd64748760e54
 """Model 'hybrid' (linear kinematics, tyred wheels): hybrid (linear kinematics, tyred wheels): independent front/rear spring-dampers plus the interconnection k, c (Moreno Ramirez et al.)."""
 
 from __future__ import annotations
@@ -337,22 +337,22 @@ SYMBOLS = {
         "equation": "icsus",
     },
     "bump1": {
-        "description": "front compression (bump) travel from static to the bump stop, vertical at the wheel",
+        "description": "front wheel travel available in compression from static (stroke to the bump stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "bump2": {
-        "description": "rear compression (bump) travel from static to the bump stop, vertical at the wheel",
+        "description": "rear wheel travel available in compression from static (stroke to the bump stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "droop1": {
-        "description": "front extension (droop) travel from static to the top-out stop, vertical at the wheel",
+        "description": "front wheel travel available in extension from static (stroke to the top-out stop)",
         "unit": "m",
         "equation": "icsus",
     },
     "droop2": {
-        "description": "rear extension (droop) travel from static to the top-out stop, vertical at the wheel",
+        "description": "rear wheel travel available in extension from static (stroke to the top-out stop)",
         "unit": "m",
         "equation": "icsus",
     },

@@ -132,11 +132,12 @@ ELEMENTS = [
 def test_element_force_is_the_derivative_of_its_energies(e):
     rng = np.random.default_rng(4)
     dV, dD = sp.diff(e.potential(_x), _x), sp.diff(e.dissipation(_v), _v)
-    assert e.potential(0) == 0 and e.dissipation(0) == 0
     f = sp.lambdify([_x, _v, *e.parameters], e.force(_x, _v) - dV - dD)
+    at_rest = sp.lambdify(e.parameters, [e.potential(0), e.dissipation(0)])
     for _ in range(50):
         vals = rng.uniform(0.05, 3.0, len(e.parameters))
         assert abs(f(rng.uniform(-2, 2), rng.uniform(-2, 2), *vals)) < 1e-12
+        assert at_rest(*vals) == [0, 0]
 
 
 def test_damper_with_its_knee_is_the_documented_law():

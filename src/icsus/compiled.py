@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import atexit
+import contextlib
+import errno
 import hashlib
+import json
 import os
 import shlex
 import shutil
 import subprocess
+import sys
 import tempfile
 from collections.abc import Sequence
 from functools import lru_cache
@@ -15,7 +20,6 @@ from pathlib import Path
 import casadi as ca
 
 from .errors import IcsusError, SimulationError
-from .io import atomic_write_text
 from .model import Model
 
 __all__ = [
@@ -29,6 +33,7 @@ __all__ = [
     "cache_dir",
     "model_fingerprint",
     "cached_library",
+    "load_library",
 ]
 
 
@@ -220,8 +225,19 @@ string arrays, in `{stem}_names.h`.
 """
 
 
-def export_c(model: Model, out_dir: str | os.PathLike[str], *, force: bool = False) -> list[Path]:
+def export_c(
+    model: Model,
+    out_dir: str | os.PathLike[str],
+    *,
+    force: bool = False,
+    check: Sequence[str] | None = None,
+    label: str = "export folder",
+) -> list[Path]:
     """Write ``model`` as self-contained C: ``<stem>.c``, ``<stem>.h``, ``<stem>_names.h``, README.
+
+    The files go through the one output layer (:func:`icsus.io.plan_output`): they are written
+    into a staging folder next to ``out_dir`` and swapped in whole, so a full disk, an
+    interruption or a failed compile check leaves ``out_dir`` as it was (no half-written export).
 
     Parameters
     ----------
@@ -233,33 +249,50 @@ def export_c(model: Model, out_dir: str | os.PathLike[str], *, force: bool = Fal
     force : bool
         Write into a folder that exists and is not empty (files of the same names are replaced,
         others left alone).
+    check : sequence of str, optional
+        A C compiler command: the staged ``<stem>.c`` is compiled with it before anything is
+        swapped in (a :class:`CompileError` then writes nothing).
+    label : str
+        How ``out_dir`` is named in messages (the CLI's ``--out``).
 
     Returns
     -------
     list of Path
-        The files written.
+        The files written, as ``out_dir`` joined with each name.
 
     Raises
     ------
     ExportError
-        ``out_dir`` is a file, or exists and is not empty without ``force``.
+        ``out_dir`` exists and is not empty without ``force``.
+    icsus.errors.OutputError
+        ``out_dir`` cannot be written (a file, a FIFO, an unwritable or full file system...).
     """
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise ExportError(f"export folder {out} exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise ExportError(
-            f"export folder {out} exists and is not empty; use --force to write into it"
-        )
+    from .io import plan_output
+
     stem = c_stem(model)
+    names = (f"{stem}.c", f"{stem}.h", f"{stem}_names.h", "README.md")
+    out = plan_output(out_dir, names, label=label, command="icsus export c", folder=True)
+    target = out.target
+    try:
+        busy = target.is_dir() and any(target.iterdir())
+    except OSError as err:
+        from .errors import OutputError
+
+        raise OutputError(f"{label} {os.fspath(out_dir)}: cannot list ({err.strerror})") from None
+    if busy and not force:
+        raise ExportError(
+            f"{label} {os.fspath(out_dir)} exists and is not empty; use --force to write into it"
+        )
     texts = c_sources(model)
     texts[f"{stem}_names.h"] = _names_header(model, stem)
     texts["README.md"] = _readme(model, stem)
-    out.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name in sorted(texts):
-        written.append(atomic_write_text(out / name, texts[name]))
-    return [Path(p) for p in written]
+    with out.staging() as folder:
+        for name in names:
+            (folder / name).write_text(texts[name], encoding="utf-8")
+        if check is not None:
+            with tempfile.TemporaryDirectory() as tmp:
+                compile_shared(folder / f"{stem}.c", Path(tmp) / f"{stem}.so", check)
+    return [Path(out_dir) / n for n in sorted(names)]
 
 
 def c_sources(model: Model) -> dict[str, str]:
@@ -289,14 +322,70 @@ def cache_dir() -> Path:
     return Path(base) / "icsus" / "compiled"
 
 
+_FALLBACK: dict[str, Path] = {}  # the private folder used when the cache cannot be written
+
+
+def _usable_cache() -> Path:
+    """:func:`cache_dir`, or (with one warning line per process) a private temporary folder
+    when the cache cannot be created or written: a read-only file system, a cache path that
+    is a file, a FIFO or a dangling link."""
+    folder = cache_dir()
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        if not folder.is_dir():
+            raise NotADirectoryError(errno.ENOTDIR, "not a folder")
+        probe = tempfile.TemporaryDirectory(dir=folder)  # writable by this process?
+        probe.cleanup()
+        return folder
+    except OSError as err:
+        if "dir" not in _FALLBACK:
+            why = err.strerror or type(err).__name__
+            if os.path.lexists(folder) and not os.path.isdir(folder):
+                from .io import describe_kind
+
+                why = f"it is {describe_kind(folder)}"
+            print(
+                f"icsus: warning: cache {folder} is not usable ({why}); compiled libraries "
+                "are built in a temporary folder for this run",
+                file=sys.stderr,
+            )
+            _FALLBACK["dir"] = Path(tempfile.mkdtemp(prefix="icsus-compiled-"))
+            atexit.register(shutil.rmtree, _FALLBACK["dir"], True)
+        return _FALLBACK["dir"]
+
+
+def _file_digest(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _verified(lib: Path) -> bool:
+    """The cached library is the one this cache built under its name: a regular file whose
+    SHA-256 and name are those recorded beside it (``<lib>.sha256``). A corrupt, truncated,
+    replaced or foreign file, or one without its record, is not used."""
+    try:
+        if not (lib.is_file() and not lib.is_symlink()):
+            return False
+        record = json.loads(Path(f"{lib}.sha256").read_text(encoding="utf-8"))
+        return record == {"name": lib.name, "sha256": _file_digest(lib)}
+    except (OSError, ValueError):
+        return False
+
+
 def cached_library(functions: Sequence[ca.Function], key: str) -> Path:
     """A shared library of ``functions`` (CodeGenerator + cc), built once per source.
 
     The library's name is a digest of ``key`` (callers include :func:`model_fingerprint`), of
     the generated C source itself, the CasADi version and the compiler command, so a changed
-    model, code, CasADi or compiler builds a new one and an unchanged one is reused. The build
-    goes to a temporary name and is renamed into place, so concurrent processes never load half
-    a file.
+    model, code, CasADi or compiler builds a new one and an unchanged one is reused. Nothing on
+    disk is trusted: the library's SHA-256 is stored beside it (``<name>.so.sha256``) and
+    checked before every use, so a corrupt, truncated or foreign file is rebuilt, never loaded.
+    The build goes to a temporary name and is renamed into place (the record after the
+    library), so concurrent processes never load half a file. A cache that cannot be written
+    falls back to a temporary folder with one warning line.
 
     Raises
     ------
@@ -306,8 +395,7 @@ def cached_library(functions: Sequence[ca.Function], key: str) -> Path:
     cc = compiler()
     if cc is None:
         raise CompileError("no C compiler found (set CC or install cc)")
-    folder = cache_dir()
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = _usable_cache()
     with tempfile.TemporaryDirectory(dir=folder) as tmp:
         cg = ca.CodeGenerator("icsus_lib.c", {"with_header": False})
         for f in functions:
@@ -319,7 +407,42 @@ def cached_library(functions: Sequence[ca.Function], key: str) -> Path:
             + source.read_bytes()
         ).hexdigest()[:24]
         lib = folder / f"icsus_{digest}.so"
-        if not lib.exists():
+        if not _verified(lib):
             built = compile_shared(source, Path(tmp, "icsus_lib.so"), cc, CACHE_CFLAGS)
+            record = json.dumps({"name": lib.name, "sha256": _file_digest(built)})
+            Path(tmp, "record").write_text(record, encoding="utf-8")
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(f"{lib}.sha256")  # no record names a library being replaced
+            if os.path.lexists(lib) and not os.path.isfile(lib) or os.path.islink(lib):
+                _remove(lib)  # a FIFO, folder or link where the library goes
             os.replace(built, lib)
+            os.replace(Path(tmp, "record"), f"{lib}.sha256")
     return lib
+
+
+def _remove(path: Path) -> None:
+    if os.path.isdir(path) and not os.path.islink(path):
+        shutil.rmtree(path)
+    else:
+        os.unlink(path)
+
+
+def load_library(functions: Sequence[ca.Function], key: str, name: str) -> ca.Function:
+    """``casadi.external(name, ...)`` of :func:`cached_library`'s verified library.
+
+    Should the loader still refuse the file (it changed between the check and the load), it is
+    rebuilt once; a second refusal is a :class:`CompileError` naming the library.
+    """
+    for attempt in (0, 1):
+        lib = cached_library(functions, key)
+        try:
+            return ca.external(name, str(lib))
+        except RuntimeError as exc:
+            with contextlib.suppress(OSError):
+                os.unlink(f"{lib}.sha256")  # not trusted any more: the next call rebuilds
+            if attempt:
+                first = (str(exc).strip().splitlines() or ["no message"])[0]
+                raise CompileError(
+                    f"the compiled library {lib} cannot be loaded: {first}"
+                ) from None
+    raise AssertionError("unreachable")  # pragma: no cover
