@@ -164,3 +164,58 @@ def test_stop_force_and_potential():
     for qq in (0.035, 0.05, -0.025, -0.04, 0.0):
         assert dV(qq) == pytest.approx(F(qq), abs=1e-12)
     assert V(0.04) == pytest.approx(1e11 * 0.01**6 / 6)
+
+
+# --- simulate: the columns, the JSON keys and the validity warnings ---------------------------
+
+
+def _no_stops(ps):
+    """The set with its stop keys taken out (the strokes stay: a model without stops)."""
+    stops = ("kbump1", "kbump2", "ktop1", "ktop2")
+    vals = {
+        n: v for n, v in ps.items() if not ps.sources[n].startswith("default:") and n not in stops
+    }
+    srcs = {n: ps.sources[n] for n in vals}
+    P._apply_defaults(vals, srcs)  # the defaults of a file without the stop keys
+    return P.ParameterSet(vals, srcs)
+
+
+def test_benign_run_has_no_warnings_and_the_bounded_keys():
+    res = simulate(model("hybrid"), P.builtin("sport"), maneuver("traction-step"), duration=2.0)
+    s = res.summary()
+    assert s["warnings"] == []
+    assert set(s["stop_contact_s"]) == {"front_bump", "front_droop", "rear_bump", "rear_droop"}
+    for name in ("q1", "q2", "F_stop1", "F_stop2"):
+        assert name in res.output_names
+    assert s["min_wheel_load_N"] == pytest.approx(min(res["R1"].min(), res["R2"].min()))
+    assert s["peak_stop_force_N"] == pytest.approx(np.abs(res["F_stop1"]).max(), abs=1e-9)
+
+
+def test_stop_contact_time_is_where_the_travel_passes_the_stop():
+    ps = P.builtin("sport")
+    res = simulate(
+        model("interconnected"), ps, maneuver("traction-step"), duration=1.0, n_samples=2001
+    )
+    s = res.summary()
+    t = s["stop_contact_s"]["front_droop"]
+    assert t is not None
+    q1 = np.interp(t, res.t, res["q1"])
+    assert -q1 == pytest.approx(ps["droop1"], abs=1e-6)
+    assert np.all(res["F_stop1"][res.t < t - 1e-3] == 0.0)
+
+
+def test_out_of_validity_runs_say_so():
+    ps = P.builtin("sport")
+    # rigid wheels under hard braking: the bilateral contact pulls
+    res = simulate(model("interconnected"), ps, maneuver("braking"), duration=2.0)
+    assert "negative_wheel_load" in [w["kind"] for w in res.summary()["warnings"]]
+    # the same machine without its stops: unbounded pitch, travel past the stroke
+    res = simulate(model("interconnected"), _no_stops(ps), maneuver("braking"), duration=2.0)
+    kinds = [w["kind"] for w in res.summary()["warnings"]]
+    assert "travel_beyond_stroke" in kinds and "large_angle" in kinds
+    # the tyred models are unilateral: the tyre never pulls
+    res = simulate(
+        model("interconnected", "linear", "tyred"), ps, maneuver("braking"), duration=2.0
+    )
+    assert res["R1"].min() >= 0.0 and res["R2"].min() >= 0.0
+    assert "negative_wheel_load" not in [w["kind"] for w in res.summary()["warnings"]]

@@ -57,6 +57,8 @@ __all__ = [
     "has_stop",
     "travel_limits",
     "check_stops",
+    "check_given",
+    "linear_idealization",
 ]
 
 #: Suffixes of parameter files: TOML, or JSON with the same keys (``"sources"`` an object).
@@ -94,7 +96,8 @@ CHECKS: dict[str, tuple[Any, str]] = {
     "nonnegative": (lambda v: v >= 0.0, "must be >= 0"),
     "angle": (lambda v: abs(v) < math.pi / 2, "must satisfy |value| < 90 deg"),
     "finite": (lambda v: True, "may be any finite value"),
-    "stop": (lambda v: v > 0.0, "must be > 0 (leave the key out for no stop)"),
+    # 0 is the no-stop default (NO_STOP_SOURCE); a given coefficient must be > 0 (check_given)
+    "stop": (lambda v: v >= 0.0, "must be > 0 (leave the key out for no stop)"),
     "exponent": (
         lambda v: v >= 2.0,
         "must be >= 2 (the stop law must be C1 for the integrators and AD)",
@@ -538,9 +541,9 @@ class ParameterSet(Mapping[str, float]):
         converted: dict[str, float] = {}
         for name, value in values.items():
             converted[name] = _convert(name, value)
-            if name in STOPS and sources.get(name) == NO_STOP_SOURCE and converted[name] == 0.0:
-                continue  # the no-stop default: the one zero a stop coefficient may hold
             _validate(name, converted[name])
+            if sources.get(name) != NO_STOP_SOURCE:  # the no-stop default: the one zero allowed
+                check_given(name, converted[name])
         for name in sources:
             if name not in converted:
                 if name not in PARAMETER_SPECS:
@@ -677,6 +680,46 @@ def travel_limits(params: Mapping[str, Any]) -> dict[str, float]:
         for t, _ in STOPS.values()
         if t in params and sources.get(t) != NO_TRAVEL_SOURCE
     }
+
+
+def linear_idealization(params: ParameterSet) -> ParameterSet:
+    """The set as the thesis's linear model sees it: no end stops (their coefficients taken
+    out, the strokes kept), symmetric dampers without a knee, linear springs.
+
+    Parameters
+    ----------
+    params : ParameterSet
+
+    Returns
+    -------
+    ParameterSet
+        The copy; every other value and source as in ``params``.
+    """
+    bounded = {*STOPS, "c_rebound", "c1_rebound", "c2_rebound", *_KNEES, *_KNEES.values()}
+    bounded |= {"prog", "prog1", "prog2"}
+    values = {
+        n: v
+        for n, v in params.items()
+        if n not in bounded and not params.sources[n].startswith(_DEFAULT_PREFIX)
+    }
+    sources = {n: params.sources[n] for n in values}
+    _apply_defaults(values, sources)
+    return ParameterSet(values, sources)
+
+
+def check_given(name: str, values: Any, where: str = "") -> None:
+    """Raise the ParameterError of a stop coefficient given as 0: only an absent key means no
+    stop (the check category "stop" lets the no-stop default 0 through)."""
+    if name not in STOPS:
+        return
+    arr = np.atleast_1d(np.asarray(values, dtype=float)).ravel()
+    bad = arr[arr <= 0.0]
+    if bad.size:
+        prefix = f"{where}: " if where else ""
+        raise ParameterError(
+            f"{prefix}{name} = {bad[0]:g} {PARAMETER_SPECS[name].unit} is non-physical: it must "
+            "be > 0 (leave the key out for no stop)"
+        )
 
 
 def check_stops(values: Mapping[str, Any], where: str = "") -> None:
@@ -855,6 +898,7 @@ def variants(
     cols: dict[str, np.ndarray] = {k: np.full(n, float(v)) for k, v in base.items()}
     for j, name in enumerate(names):
         check_values(name, values[:, j], where)
+        check_given(name, values[:, j], where)
         cols[name] = values[:, j].copy()
         derived.discard(name)
     formulas = getattr(base, "formulas", {})
@@ -1218,6 +1262,7 @@ def _add_layer(
     for name, value in layer_values.items():
         values[name] = _convert(name, value, label)
         _validate(name, values[name], label)
+        check_given(name, values[name], label)
         sources[name] = layer_sources.get(name, f"{label} (no source given)")
 
 

@@ -1,0 +1,71 @@
+"""The bounded suspension's run figures: when each end stop is reached, the peak stop force and the
+lowest wheel load (one definition for ``simulate``, ``sweep`` and the report)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+__all__ = ["STOPS", "stop_contacts", "peak_stop_force", "min_wheel_load", "run_figures"]
+
+#: The end stops: JSON key -> (wheel, travel key, coefficient key, sign of the travel towards it).
+STOPS: dict[str, tuple[str, str, str, int]] = {
+    "front_bump": ("1", "bump1", "kbump1", 1),
+    "front_droop": ("1", "droop1", "ktop1", -1),
+    "rear_bump": ("2", "bump2", "kbump2", 1),
+    "rear_droop": ("2", "droop2", "ktop2", -1),
+}
+
+
+def _first_above(t: np.ndarray, a: np.ndarray, level: float) -> float | None:
+    """First time ``a`` exceeds ``level`` (linear interpolation between samples), or None."""
+    idx = np.flatnonzero(a > level)
+    if idx.size == 0:
+        return None
+    i = int(idx[0])
+    if i == 0:
+        return float(t[0])
+    a0, a1 = a[i - 1], a[i]
+    return float(t[i - 1] + (t[i] - t[i - 1]) * (level - a0) / (a1 - a0))
+
+
+def stop_contacts(
+    t: np.ndarray, series: Mapping[str, np.ndarray], params: Mapping[str, Any]
+) -> dict[str, float | None]:
+    """``{front_bump, front_droop, rear_bump, rear_droop}``: the first time [s] the wheel travel
+    ``q_i`` passes the stop's travel (``q_i > bump_i``, ``-q_i > droop_i``), or None; None too
+    for a stop the set does not have (its coefficient 0)."""
+    out: dict[str, float | None] = {}
+    for key, (i, travel, coeff, sign) in STOPS.items():
+        q = series.get(f"q{i}")
+        has = float(np.max(params.get(coeff, 0.0))) > 0.0 and travel in params
+        out[key] = (
+            _first_above(t, sign * np.asarray(q), float(params[travel]))
+            if has and q is not None
+            else None
+        )
+    return out
+
+
+def peak_stop_force(series: Mapping[str, np.ndarray]) -> float:
+    """The largest |F_stop_i| of the run [N] (0 without stops)."""
+    peaks = [float(np.max(np.abs(series[n]))) for n in ("F_stop1", "F_stop2") if n in series]
+    return max(peaks, default=0.0)
+
+
+def min_wheel_load(series: Mapping[str, np.ndarray]) -> float:
+    """The lowest wheel load of the run, front or rear [N] (negative: a bilateral contact pulls)."""
+    return min(float(np.min(series[n])) for n in ("R1", "R2"))
+
+
+def run_figures(
+    t: np.ndarray, series: Mapping[str, np.ndarray], params: Mapping[str, Any]
+) -> dict[str, Any]:
+    """The JSON keys of a run: ``stop_contact_s``, ``peak_stop_force_N``, ``min_wheel_load_N``."""
+    return {
+        "stop_contact_s": stop_contacts(t, series, params),
+        "peak_stop_force_N": peak_stop_force(series),
+        "min_wheel_load_N": min_wheel_load(series),
+    }
