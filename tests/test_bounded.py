@@ -219,3 +219,81 @@ def test_out_of_validity_runs_say_so():
     )
     assert res["R1"].min() >= 0.0 and res["R2"].min() >= 0.0
     assert "negative_wheel_load" not in [w["kind"] for w in res.summary()["warnings"]]
+
+
+# --- closed forms ----------------------------------------------------------------------------
+
+
+def test_static_deflection_on_the_top_out_stop_under_a_known_load():
+    """Steady traction on the conventional layout: the pitch and heave balances fix the front
+    load, R1 = (m g L2 - H Ft2)/(L1 + L2), whatever the springs; the front wheel's spring (rate
+    k1 beta1 d1/r1 at the wheel) and its top-out stop share the unloading: q1 solves
+    R1 - R1_static = k_w q1 + F_stop1(q1), with F_stop1 = -ktop1 (-q1 - droop1)**n."""
+    from scipy.optimize import brentq
+
+    from icsus.statics import equilibrium
+
+    ps = P.builtin("sport").with_values(Ft2=2500.0)
+    m = model("conventional")
+    eq = equilibrium(m, ps, {"Ft2": ps["Ft2"]})
+    p = np.array([ps[n] for n in m.parameter_names])
+    u = [ps["Ft2"] if n == "Ft2" else 0.0 for n in m.input_names]
+    out = dict(zip(m.output_names, np.array(m.outputs(eq.x0, u, p)).ravel(), strict=True))
+    wb = ps["L1"] + ps["L2"]
+    R1 = (ps["m"] * ps["g"] * ps["L2"] - ps["H"] * ps["Ft2"]) / wb
+    R1s = ps["m"] * ps["g"] * ps["L2"] / wb
+    beta1 = ps["d1"] / (ps["l1"] * np.cos(ps["alpha1"]))
+    kw = ps["k1"] * beta1 * ps["d1"] / ps["r1"]
+    n, kt, e = ps["n_stop"], ps["ktop1"], ps["droop1"]
+
+    def residual(q):
+        stop = -kt * (-q - e) ** n if -q > e else 0.0
+        return kw * q + stop - (R1 - R1s)
+
+    q1 = brentq(residual, -0.5, 0.0, xtol=1e-14)
+    assert -q1 > e  # the load puts the front on its top-out stop
+    assert out["q1"] == pytest.approx(q1, rel=1e-7)
+    assert out["R1"] == pytest.approx(R1, rel=1e-9)
+    assert out["F_stop1"] == pytest.approx(-kt * (-q1 - e) ** n, rel=1e-6)
+
+
+def test_drop_onto_the_stops_loses_what_the_dampers_dissipate():
+    """A free drop (conventional, rigid wheels) hard enough to reach the bump stops: kinetic plus
+    gravity plus spring plus stop energy falls by exactly the asymmetric dampers' work."""
+    ps = P.builtin("sport")
+    m = model("conventional")
+    x0 = np.array([0.02, 0.0, -1.6, 0.0])
+    res = simulate(
+        m,
+        ps,
+        maneuver("traction-step", Ft2=0.0),
+        duration=0.6,
+        n_samples=12001,
+        x0=x0,
+        rtol=1e-11,
+        atol=1e-13,
+    )
+    y, th, yd, thd = (res.states[:, j] for j in range(4))
+    assert np.abs(res["F_stop1"]).max() > 100.0 or np.abs(res["F_stop2"]).max() > 100.0
+    beta = [ps[f"d{i}"] / (ps[f"l{i}"] * np.cos(ps[f"alpha{i}"])) for i in (1, 2)]
+    arm = [ps["L1"], -ps["L2"]]
+    n = ps["n_stop"]
+    E = 0.5 * ps["m"] * yd**2 + 0.5 * ps["I"] * thd**2 + ps["m"] * ps["g"] * y
+    power = np.zeros_like(y)
+    for j, i in enumerate((1, 2)):
+        q = -(y - arm[j] * th)
+        qd = -(yd - arm[j] * thd)
+        x, v = beta[j] * q, beta[j] * qd  # spring compression and its rate
+        pre = ps[f"F{i}0"] if f"F{i}0" in ps else None
+        R_static = ps["m"] * ps["g"] * (ps["L2"] if i == 1 else ps["L1"]) / (ps["L1"] + ps["L2"])
+        F0 = R_static * ps[f"r{i}"] / ps[f"d{i}"] if pre is None else pre
+        E += F0 * x + ps[f"k{i}"] * x**2 / 2
+        b, e = ps[f"bump{i}"], ps[f"droop{i}"]
+        E += ps[f"kbump{i}"] * np.maximum(0, q - b) ** (n + 1) / (n + 1)
+        E += ps[f"ktop{i}"] * np.maximum(0, -q - e) ** (n + 1) / (n + 1)
+        c = np.where(v >= 0, ps[f"c{i}"], ps[f"c{i}_rebound"])
+        power += c * v**2
+    work = np.concatenate([[0.0], np.cumsum(0.5 * (power[1:] + power[:-1]) * np.diff(res.t))])
+    loss = E[0] - E
+    assert loss[-1] > 0.5 * E[0] - E.min()  # a real loss
+    np.testing.assert_allclose(loss, work, atol=1e-4 * work[-1])

@@ -8,7 +8,14 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["STOPS", "stop_contacts", "peak_stop_force", "min_wheel_load", "run_figures"]
+__all__ = [
+    "STOPS",
+    "stop_contacts",
+    "peak_stop_force",
+    "min_wheel_load",
+    "run_figures",
+    "answer_rows",
+]
 
 #: The end stops: JSON key -> (wheel, travel key, coefficient key, sign of the travel towards it).
 STOPS: dict[str, tuple[str, str, str, int]] = {
@@ -69,3 +76,57 @@ def run_figures(
         "peak_stop_force_N": peak_stop_force(series),
         "min_wheel_load_N": min_wheel_load(series),
     }
+
+
+#: The manoeuvres of the bounded-suspension answer (README, report): hard braking and full
+#: traction, each the set's own force (Fb1, Ft2), for 3 s.
+ANSWER_MANEUVERS = ("braking", "traction-step")
+ANSWER_LAYOUTS = ("interconnected", "conventional", "hybrid")
+
+
+def answer_rows(
+    params_name: str,
+    kinematics: str = "exact",
+    wheels: str = "tyred",
+    duration: float = 3.0,
+    road_classes: tuple[str, ...] = ("C", "D"),
+    road_duration: float = 20.0,
+    speed: float = 25.0,
+) -> list[dict[str, Any]]:
+    """The numbers of "does interconnection control load transfer, with the stops in the model?".
+
+    For each layout on the set ``params_name``: under hard braking and full traction the peak
+    |pitch| [rad], the first time any stop is reached [s], the peak stop force [N] and the lowest
+    front and rear wheel loads [N]; on ISO 8608 roads of ``road_classes`` at ``speed`` the
+    fraction of the time any stop is engaged.
+    """
+    from .maneuvers import maneuver
+    from .model import model as load_model
+    from .params import builtin
+    from .simulate import simulate
+
+    ps = builtin(params_name)
+    rows: list[dict[str, Any]] = []
+    for layout in ANSWER_LAYOUTS:
+        m = load_model(layout, kinematics, wheels)
+        row: dict[str, Any] = {"params": params_name, "layout": layout}
+        for man in ANSWER_MANEUVERS:
+            res = simulate(
+                m, ps, maneuver(man), duration=duration, n_samples=int(duration * 1000) + 1
+            )
+            s = res.summary()
+            times = [v for v in s["stop_contact_s"].values() if v is not None]
+            row[man] = {
+                "peak_pitch_rad": float(np.max(np.abs(res["theta"]))),
+                "first_stop_s": min(times) if times else None,
+                "peak_stop_force_N": s["peak_stop_force_N"],
+                "min_R1_N": float(np.min(res["R1"])),
+                "min_R2_N": float(np.min(res["R2"])),
+            }
+        for cls in road_classes:
+            man = maneuver("road", cls=cls, v=speed)
+            res = simulate(m, ps, man, duration=road_duration, dt=1e-3)
+            on = (res["F_stop1"] != 0.0) | (res["F_stop2"] != 0.0)
+            row[f"road_{cls}_on_stop_fraction"] = float(np.mean(on))
+        rows.append(row)
+    return rows
