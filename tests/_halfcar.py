@@ -53,12 +53,16 @@ class HalfCar:
         else:
             self.F0 = p["m"] * p["g"] / (p["d1"] / p["r1"] + p["d2"] / p["r2"])
 
-    def loads(self, x: np.ndarray, Ft2: float = 0.0, Fb1: float = 0.0, Fb2: float = 0.0):
-        """Wheel loads (R1, R2), stop forces and wheel travels at state ``x = (y, theta, y', theta')``."""
+    def loads(
+        self, x: np.ndarray, Ft2: float = 0.0, Fb1: float = 0.0, Fb2: float = 0.0, road=(0, 0, 0, 0)
+    ):
+        """Wheel loads (R1, R2), stop forces and wheel travels at state ``x = (y, theta, y', theta')``
+        over the road heights and rates ``road = (zr1, zr2, zr1', zr2')``."""
         p = self.p
         y, th, yd, thd = x
-        dh1, dh2 = y - p["L1"] * th, y + p["L2"] * th
-        dh1d, dh2d = yd - p["L1"] * thd, yd + p["L2"] * thd
+        zr1, zr2, zr1d, zr2d = road
+        dh1, dh2 = y - p["L1"] * th - zr1, y + p["L2"] * th - zr2
+        dh1d, dh2d = yd - p["L1"] * thd - zr1d, yd + p["L2"] * thd - zr2d
         ds1, ds2 = self.beta1 * dh1, self.beta2 * dh2
         ds1d, ds2d = self.beta1 * dh1d, self.beta2 * dh2d
         if self.layout == "conventional":
@@ -73,29 +77,38 @@ class HalfCar:
         R2 = (p["d2"] * F2 + p["h2"] * (Ft2 - Fb2)) / p["r2"] + s2
         return R1, R2, s1, s2, q1, q2
 
-    def rhs(self, t: float, x: np.ndarray, Ft2: float, Fb1: float, Fb2: float) -> np.ndarray:
+    def rhs(self, t: float, x: np.ndarray, Ft2: float, Fb1: float, Fb2: float, road=None):
         p = self.p
-        R1, R2, *_ = self.loads(x, Ft2, Fb1, Fb2)
+        R1, R2, *_ = self.loads(x, Ft2, Fb1, Fb2, (0, 0, 0, 0) if road is None else road(t))
         ydd = (R1 + R2 - p["m"] * p["g"]) / p["m"]
         thdd = (p["L2"] * R2 - p["L1"] * R1 + p["H"] * Fb1 - p["H"] * (Ft2 - Fb2)) / p["I"]
         return np.array([x[2], x[3], ydd, thdd])
 
-    def run(self, t: np.ndarray, Ft2: float = 0.0, Fb1: float = 0.0, Fb2: float = 0.0) -> dict:
-        """Constant forces switched on at t = 0 from the static equilibrium; histories on ``t``."""
+    def run(
+        self, t: np.ndarray, Ft2: float = 0.0, Fb1: float = 0.0, Fb2: float = 0.0, road=None
+    ) -> dict:
+        """Constant forces switched on at t = 0 from the static equilibrium, and the road
+        ``road(t) -> (zr1, zr2, zr1', zr2')`` (default flat); histories on ``t``."""
         sol = solve_ivp(
             self.rhs,
             (t[0], t[-1]),
             np.zeros(4),
             method="LSODA",
             t_eval=t,
-            args=(Ft2, Fb1, Fb2),
+            args=(Ft2, Fb1, Fb2, road),
             rtol=1e-11,
             atol=1e-13,
-            max_step=2e-3,
+            max_step=5e-4 if road is not None else 2e-3,
         )
         assert sol.success, sol.message
         X = sol.y.T
-        L = np.array([self.loads(x, Ft2, Fb1, Fb2) for x in X])
+        flat = (0, 0, 0, 0)
+        L = np.array(
+            [
+                self.loads(x, Ft2, Fb1, Fb2, flat if road is None else road(tt))
+                for x, tt in zip(X, t, strict=True)
+            ]
+        )
         return {
             "y": X[:, 0],
             "theta": X[:, 1],
@@ -106,3 +119,20 @@ class HalfCar:
             "q1": L[:, 4],
             "q2": L[:, 5],
         }
+
+
+def half_sine_bump(height: float, length: float, v: float, t_on: float, wheelbase: float):
+    """Road heights and rates of a half-sine bump met by the front wheel at ``t_on``."""
+
+    def one(s):
+        inside = (s > 0) & (s < length)
+        z = np.where(inside, height * np.sin(np.pi * s / length), 0.0)
+        dz = np.where(inside, height * np.pi / length * np.cos(np.pi * s / length), 0.0)
+        return float(z), float(dz) * v
+
+    def road(t):
+        z1, d1 = one(v * (t - t_on))
+        z2, d2 = one(v * (t - t_on) - wheelbase)
+        return z1, z2, d1, d2
+
+    return road

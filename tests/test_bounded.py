@@ -297,3 +297,36 @@ def test_drop_onto_the_stops_loses_what_the_dampers_dissipate():
     loss = E[0] - E
     assert loss[-1] > 0.5 * E[0] - E.min()  # a real loss
     np.testing.assert_allclose(loss, work, atol=1e-4 * work[-1])
+
+
+def test_rebound_damping_on_a_half_sine_bump_against_an_independent_integrator():
+    """Crossing a 60 mm half-sine bump: the package and the independent half-car agree to 1e-4
+    with asymmetric dampers, and the stiffer rebound holds the wheel travel back after the bump
+    (smaller extension) while the compression stroke is nearly the same."""
+    from tests._halfcar import half_sine_bump
+
+    base = P.linear_idealization(P.builtin("sport-chain"))
+    bump = {"height": 0.06, "length": 0.5, "v": 10.0, "t_on": 0.05}
+    t = np.linspace(0.0, 1.2, 1201)
+    road = half_sine_bump(**bump, wheelbase=base["L1"] + base["L2"])
+    ext = {}
+    for label, ratio in (("symmetric", 1.0), ("asymmetric", 3.0)):
+        ps = base.with_values(c1_rebound=ratio * base["c1"], c2_rebound=ratio * base["c2"])
+        res = simulate(
+            model("conventional"), ps, maneuver("bump", **bump), duration=1.2, n_samples=len(t)
+        )
+        got = _signals(res)
+        ref = HalfCar("conventional", dict(ps)).run(t, road=road)
+        # the road's rate jumps at the bump's edges: the damper forces (in R1, R2) are two-valued
+        # at those instants, so those samples are left out of the loads
+        wb = base["L1"] + base["L2"]
+        edges = [bump["t_on"] + d for d in (0.0, 0.05, wb / 10.0, wb / 10.0 + 0.05)]
+        keep = np.all([np.abs(t - e) > 1e-9 for e in edges], axis=0)
+        for name in ("y", "theta", "R1", "R2", "q1", "q2"):
+            scale = np.ptp(ref[name])
+            np.testing.assert_allclose(
+                got[name][keep], ref[name][keep], atol=1e-4 * scale, err_msg=name
+            )
+        ext[label] = (float(-ref["q1"].min()), float(ref["q1"].max()))
+    assert ext["asymmetric"][0] < 0.8 * ext["symmetric"][0]  # rebound held back
+    assert ext["asymmetric"][1] == pytest.approx(ext["symmetric"][1], rel=0.25)  # compression
