@@ -330,3 +330,14 @@ def test_rebound_damping_on_a_half_sine_bump_against_an_independent_integrator()
         ext[label] = (float(-ref["q1"].min()), float(ref["q1"].max()))
     assert ext["asymmetric"][0] < 0.8 * ext["symmetric"][0]  # rebound held back
     assert ext["asymmetric"][1] == pytest.approx(ext["symmetric"][1], rel=0.25)  # compression
+
+
+def test_readme_answer_rows_are_what_the_code_computes():
+    """The README's bounded-suspension table: the sport hybrid row recomputed."""
+    from pathlib import Path
+
+    from icsus.bounded import answer_markdown_row, answer_rows
+
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    (row,) = answer_rows("sport", kinematics="linear", wheels="tyred", layouts=("hybrid",))
+    assert answer_markdown_row(row) in readme.splitlines()

@@ -92,6 +92,7 @@ def answer_rows(
     road_classes: tuple[str, ...] = ("C", "D"),
     road_duration: float = 20.0,
     speed: float = 25.0,
+    layouts: tuple[str, ...] = ANSWER_LAYOUTS,
 ) -> list[dict[str, Any]]:
     """The numbers of "does interconnection control load transfer, with the stops in the model?".
 
@@ -107,7 +108,7 @@ def answer_rows(
 
     ps = builtin(params_name)
     rows: list[dict[str, Any]] = []
-    for layout in ANSWER_LAYOUTS:
+    for layout in layouts:
         m = load_model(layout, kinematics, wheels)
         row: dict[str, Any] = {"params": params_name, "layout": layout}
         for man in ANSWER_MANEUVERS:
@@ -130,3 +131,25 @@ def answer_rows(
             row[f"road_{cls}_on_stop_fraction"] = float(np.mean(on))
         rows.append(row)
     return rows
+
+
+def answer_markdown_row(row: Mapping[str, Any]) -> str:
+    """One row of the README's bounded-suspension table (the one formatting of :func:`answer_rows`)."""
+
+    def t(x: float | None) -> str:
+        return "none" if x is None else f"{x:.3f}"
+
+    cells = [row["params"], row["layout"]]
+    for man in ANSWER_MANEUVERS:
+        r = row[man]
+        cells += [
+            f"{r['peak_pitch_rad']:.4f}",
+            t(r["first_stop_s"]),
+            f"{r['peak_stop_force_N']:.0f}",
+            f"{r['min_R1_N']:.0f} / {r['min_R2_N']:.0f}",
+        ]
+    cells += [
+        f"{100 * row['road_C_on_stop_fraction']:.2f}",
+        f"{100 * row['road_D_on_stop_fraction']:.2f}",
+    ]
+    return "| " + " | ".join(cells) + " |"
