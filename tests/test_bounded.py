@@ -341,3 +341,33 @@ def test_readme_answer_rows_are_what_the_code_computes():
     readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
     (row,) = answer_rows("sport", kinematics="linear", wheels="tyred", layouts=("hybrid",))
     assert answer_markdown_row(row) in readme.splitlines()
+
+
+def test_ad_sensitivities_reach_the_stop_law(capsys):
+    """AD through CVODES and the smooth stop law: d peak|theta| / d n_stop and / d ktop1 match
+    central differences of two simulations."""
+    import json
+
+    from icsus.cli import main
+
+    argv = ["sensitivity", "--model", "interconnected", "--maneuver", "traction-step"]
+    argv += ["--duration", "1.5", "--samples", "1501", "--metric", "peak_abs_theta"]
+    argv += ["--wrt", "n_stop,ktop1", "--json"]
+    assert main(argv) == 0
+    grad = json.loads(capsys.readouterr().out)["gradient"]
+    ps = P.builtin("sport")
+    for name, h in (("n_stop", 1e-4), ("ktop1", 1e-4 * ps["ktop1"])):
+        peaks = []
+        for sign in (1, -1):
+            q = ps.with_values(**{name: ps[name] + sign * h})
+            res = simulate(
+                model("interconnected"),
+                q,
+                maneuver("traction-step"),
+                duration=1.5,
+                rtol=1e-11,
+                atol=1e-13,
+            )
+            peaks.append(np.max(np.abs(res["theta"])))
+        fd = (peaks[0] - peaks[1]) / (2 * h)
+        assert np.isfinite(grad[name]) and grad[name] == pytest.approx(fd, rel=2e-3)
