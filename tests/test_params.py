@@ -20,6 +20,7 @@ from icsus.params import (
     geometry_condition,
     load_params,
 )
+from icsus.validity import STROKE_NAMES
 
 THESIS_NAMES = "m I g L1 L2 H l1 l2 alpha1 alpha2 d1 d2 r1 r2 h2 k c".split()
 ICSUS_NAMES = "h1 k1 c1 k2 c2 m1 m2 kt1 kt2 ct1 ct2 rho1 rho2 xp1 zp1 xp2 zp2 Ft2 Fb1 Fb2".split()
@@ -338,7 +339,8 @@ def sport_toml():
 
 def test_sport_loads_complete():
     ps = builtin("sport")
-    assert set(PARAMETER_SPECS) == set(ps)
+    # the strokes are optional: a set without them has no stroke check (icsus.validity)
+    assert set(PARAMETER_SPECS) - set(STROKE_NAMES) == set(ps) - set(STROKE_NAMES)
     load_params(builtin="sport", required=THESIS_NAMES + ICSUS_NAMES)
 
 

@@ -19,6 +19,7 @@ from derivation import chain_drive
 from derivation.symbols import S
 from icsus.checkup import anti_dive, centre_of_mass_height, checkup
 from icsus.params import PARAMETER_SPECS, builtin
+from icsus.validity import STROKE_NAMES
 
 NAME = "sport-chain"
 PITCH_530 = 0.015875  # 5/8 in
@@ -47,7 +48,8 @@ def test_loads_complete_and_every_value_has_a_source(ps):
     derived = data.pop("derived")  # values computed by formula: sourced as the others
     assert set(sources) == set(data) | set(derived) and not set(data) & set(derived)
     assert set(ps.formulas) == set(derived)
-    assert set(PARAMETER_SPECS) == set(ps)
+    # the strokes are optional: a set without them has no stroke check (icsus.validity)
+    assert set(PARAMETER_SPECS) - set(STROKE_NAMES) == set(ps) - set(STROKE_NAMES)
     known = ("Sharp", "GSX-R", "Cossalter", "thesis", "Evangelou", "Byrnes", "standard gravity")
     for name, src in sources.items():
         assert ps.sources[name] == src, name

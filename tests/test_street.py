@@ -17,6 +17,7 @@ import pytest
 from icsus import builtin
 from icsus.checkup import anti_squat, centre_of_mass_height, checkup
 from icsus.params import PARAMETER_SPECS, geometry_condition
+from icsus.validity import STROKE_NAMES
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +38,8 @@ def test_loads_complete_and_every_value_has_a_source(ps):
     assert set(steering.pop("sources")) == set(steering)
     derived = data.pop("derived")
     assert set(sources) == set(data) | set(derived) and not set(data) & set(derived)
-    assert set(PARAMETER_SPECS) == set(ps)
+    # the strokes are optional: a set without them has no stroke check (icsus.validity)
+    assert set(PARAMETER_SPECS) - set(STROKE_NAMES) == set(ps) - set(STROKE_NAMES)
     assert set(ps.formulas) == set(derived)
     known = ("Sharp", "Cossalter", "thesis", "Evangelou", "Byrnes", "standard gravity")
     for name, src in sources.items():
