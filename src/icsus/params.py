@@ -269,10 +269,13 @@ def check_drive_use(drive: str, names: Iterable[str], where: str) -> None:
 #: Names every model takes in effect: the manoeuvre inputs and the wheelbase L1, L2 (a road
 #: run's rear-wheel delay (L1 + L2)/v, also for the exact models, which have no L1, L2).
 _ALWAYS_USED = ("L1", "L2")
+#: Stroke keys of a parameter set: travel available from static, wheel i, in compression
+#: (``bump``) and extension (``droop``) [m]; read by the validity checks (icsus.validity).
+STROKE_NAMES = ("bump1", "bump2", "droop1", "droop2")
 #: Names the analyses read beside the model (the seat point of the comfort figures, the tyres'
 #: contact patches of the road input, the strokes of the validity checks): a value for them
 #: changes a result even though no generated model takes it.
-ANALYSIS_NAMES = ("x_seat", "z_seat", "patch1", "patch2", "bump1", "bump2", "droop1", "droop2")
+ANALYSIS_NAMES = ("x_seat", "z_seat", "patch1", "patch2", *STROKE_NAMES)
 
 
 def check_model_use(

@@ -32,6 +32,8 @@ from typing import Any, TextIO
 
 import numpy as np
 
+from .params import STROKE_NAMES  # the stroke keys, defined once with the parameter contract
+
 __all__ = [
     "KINDS",
     "SMALL_ANGLE_BOUND",
@@ -65,10 +67,6 @@ SMALL_ANGLE_BOUND = 0.1
 #: DLC above which the Gaussian lift probability Phi(-1/DLC) > Phi(-3) = 0.13 % is no longer
 #: the tail of a linear, bilateral load but a regular event the model does not contain.
 DLC_LIMIT = 1.0 / 3.0
-
-#: Stroke keys of a parameter set: travel available from static, wheel i, in compression
-#: (``bump``) and extension (``droop``) [m] (issue "Bounded suspension" naming).
-STROKE_NAMES = ("bump1", "bump2", "droop1", "droop2")
 
 
 @dataclass(frozen=True)
