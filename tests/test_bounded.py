@@ -371,3 +371,22 @@ def test_ad_sensitivities_reach_the_stop_law(capsys):
             peaks.append(np.max(np.abs(res["theta"])))
         fd = (peaks[0] - peaks[1]) / (2 * h)
         assert np.isfinite(grad[name]) and grad[name] == pytest.approx(fd, rel=2e-3)
+
+
+def test_sweep_carries_the_warnings(tmp_path, capsys):
+    import json
+
+    from icsus.cli import main
+
+    argv = ["sweep", "--model", "interconnected", "--maneuver", "braking", "--duration", "2"]
+    argv += ["--vary", "c_rebound=5e3:2e4:3", "--metric", "min_R2", "--metric", "peak_abs_theta"]
+    assert main([*argv, "--out", str(tmp_path / "s.nc"), "--json"]) == 0
+    cap = capsys.readouterr()
+    assert [w["kind"] for w in json.loads(cap.out)["warnings"]] == ["negative_wheel_load"]
+    assert cap.err.count("warning: negative_wheel_load") == 1
+    # the tyred model's contact is unilateral: no such warning
+    argv[2:3] = ["interconnected", "--wheels", "tyred"]
+    argv[argv.index("c_rebound=5e3:2e4:3")] = "c_rebound=5e3:2e4:2"
+    assert main([*argv, "--out", str(tmp_path / "t.nc"), "--json"]) == 0
+    kinds = [w["kind"] for w in json.loads(capsys.readouterr().out)["warnings"]]
+    assert "negative_wheel_load" not in kinds

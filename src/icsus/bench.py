@@ -286,6 +286,45 @@ def _exact(ps, man, rng) -> dict:
     }
 
 
+#: The bounded-suspension benchmark (issue "Bounded suspension"): the exact hybrid with its end
+#: stops and asymmetric dampers under hard braking for 2 s, 10,000 variants of its springs,
+#: compression and rebound damping and rear stop by +-20 %.
+BOUNDED_VARIED = ("k1", "k2", "c1", "c2", "c1_rebound", "c2_rebound", "ktop2", "kbump1")
+
+
+def bounded(ps, rng) -> dict:
+    """``bounded_10000_wall_s`` and ``speedup_bounded``: the compiled batch route against the
+    naive route (lambdify + solve_ivp) at the loosest tolerances within :data:`TARGET` of CVODES
+    at 1e-12, on 200 reference variants."""
+    man = maneuver("braking", duration=2.0, n_samples=2001)
+    m = _model("hybrid", kinematics="exact")
+    names = BOUNDED_VARIED
+    base = np.array([ps[n] for n in names])
+    vals = base * rng.uniform(0.8, 1.2, (10000, len(names)))
+    ref_idx = np.arange(0, 10000, 50)
+    ref = evaluate(m, ps, names, vals[ref_idx], man, BENCH_METRICS, method="integrate", tol=1e-12)
+
+    def route(idx) -> Callable[[float], np.ndarray]:
+        return lambda tol: evaluate(
+            m, ps, names, vals[idx], man, BENCH_METRICS, method="compiled", tol=tol
+        )
+
+    rtol, naive_s, naive_err = _naive("hybrid", "exact", ps, names, vals[ref_idx], ref, man, 10)
+    print("\nbounded hybrid (exact kinematics, end stops, asymmetric dampers), braking 2 s:")
+    _row("(a) lambdify + solve_ivp (DOP853)", naive_s, naive_s, naive_err, f"rtol {rtol:g}")
+    c_tol, _ = loosest_tolerance(route(ref_idx[:40]), ref[:40])
+    out, wall = _timed(lambda: route(np.arange(10000))(c_tol))
+    c_err = _rel(out[ref_idx], ref)
+    _row("(d) compiled DOPRI5 batch, 10,000", wall / 1e4, naive_s, c_err, f"{c_tol:g}")
+    return {
+        "bounded_10000_wall_s": wall,
+        "speedup_bounded": naive_s / (wall / 1e4),
+        "bounded_naive_s_per_variant": naive_s,
+        "bounded_naive_rtol": rtol,
+        "bounded_compiled_tol": c_tol,
+    }
+
+
 def _road() -> dict:
     """A road profile of 1e6 samples: the road manoeuvre's spline fit (scipy's banded solve,
     :func:`icsus.maneuvers.profile_spline`) against CasADi's own ``interpolant`` fit, which is
@@ -408,6 +447,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ex = _exact(ps, man, rng)
     road = _road()
     explore = explore_update_ms()
+    bnd = bounded(ps, rng)
     naive_s = float(np.mean([r["naive_s"] for r in lin.values()]))
     lin_wall = float(np.mean([r["wall"] for r in lin.values()]))
     print(
@@ -429,6 +469,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 **blas,
                 **road,
                 **explore,
+                **bnd,
             }
         )
     )

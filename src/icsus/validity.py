@@ -43,6 +43,7 @@ __all__ = [
     "check_time_history",
     "check_statistics",
     "check_operating_point",
+    "check_sweep",
     "emit",
     "as_json",
     "merge",
@@ -292,6 +293,43 @@ def check_operating_point(
     if "theta" in ss.state_names:
         series["theta"] = np.array([float(ss.x0[ss.state_names.index("theta")])])
     return check_time_history(model, params, series)
+
+
+def check_sweep(model: Any, metrics: Mapping[str, np.ndarray]) -> list[ValidityWarning]:
+    """The warnings a sweep's metrics can show (``sweep`` keeps metrics, not time histories):
+    a negative ``min_R1``/``min_R2`` in a bilateral model, ``peak_abs_theta`` beyond the
+    small-angle bound in the linear kinematics; each message counts the variants."""
+    out: list[ValidityWarning] = []
+    if bilateral(model):
+        low = []
+        for name in ("min_R1", "min_R2"):
+            if name in metrics:
+                a = np.asarray(metrics[name], dtype=float)
+                bad = np.isfinite(a) & (a < 0.0)
+                if bad.any():
+                    low.append(
+                        f"{name} down to {float(np.min(a[bad])):.4g} N in {int(bad.sum())} of {a.size} variants"
+                    )
+        if low:
+            out.append(
+                ValidityWarning(
+                    "negative_wheel_load",
+                    f"negative wheel load in a bilateral contact model: {'; '.join(low)}",
+                )
+            )
+    if _linear(model) and "peak_abs_theta" in metrics:
+        a = np.asarray(metrics["peak_abs_theta"], dtype=float)
+        bad = np.isfinite(a) & (a > SMALL_ANGLE_BOUND)
+        if bad.any():
+            out.append(
+                ValidityWarning(
+                    "large_angle",
+                    f"peak |theta| beyond the {SMALL_ANGLE_BOUND:g} rad small-angle bound of the "
+                    f"linear kinematics in {int(bad.sum())} of {a.size} variants (up to "
+                    f"{float(np.max(a[bad])):.4g} rad; try --kinematics exact)",
+                )
+            )
+    return out
 
 
 def merge(warnings: Iterable[ValidityWarning]) -> list[ValidityWarning]:

@@ -106,9 +106,14 @@ def run(args: argparse.Namespace) -> int:
         save_dataset(ds, folder / "sweep.nc")
     if args.quiet:
         return 0
+    from .. import validity
+
+    warnings = validity.check_sweep(m, {n: ds[n].values for n in args.metric})
+    validity.emit(warnings)  # one stderr line per kind; the exit status stays 0
     if args.json:
         emit_json(
             {
+                "warnings": validity.as_json(warnings),
                 "out": out.paths()[0],
                 "n_variants": total,
                 "n_no_equilibrium": int(ds.attrs["n_no_equilibrium"]),
