@@ -8,12 +8,12 @@ import pytest
 import icsus
 from icsus.errors import IcsusError
 from icsus.linear import bode_plot, frf, linearize, to_control
-from icsus.params import builtin
+from icsus.params import builtin, linear_idealization
 
 
 @pytest.fixture(scope="module")
 def sport():
-    return builtin("sport")
+    return linear_idealization(builtin("sport"))  # the linear model: no stops, symmetric
 
 
 @pytest.mark.parametrize("name", ["conventional", "hybrid"])
