@@ -17,7 +17,7 @@ from icsus.cli import main
 from icsus.errors import EquilibriumError, ModelError
 from icsus.modes import _build, mode_sensitivities, modes
 from icsus.numeric import parameter_vector
-from icsus.params import SHAFT_VALUES, builtin
+from icsus.params import SHAFT_VALUES, builtin, linear_idealization
 from icsus.statics import equilibrium
 
 SPORT = builtin("sport")
@@ -303,6 +303,7 @@ def _check_against_fd(sens, evaluate, p0: np.ndarray, names):
 def test_sensitivities_against_central_differences(name):
     # a chain geometry, so that no value sits on its bound (the shaft's rs1 = 0) for the differences
     ps = SPORT.with_values(xs2=0.07, zs2=0.015, rs1=0.0432, rs2=0.1062)
+    ps = ps.with_values(prog=0.5, prog1=0.5, prog2=0.5)  # off the bound prog = 0 too
     m = icsus.model(name)
     p0 = parameter_vector(m, ps)
     sens = mode_sensitivities(m, ps)
@@ -333,10 +334,24 @@ def test_sensitivities_interconnected_at_fixed_equilibrium():
 
 def test_sensitivities_with_a_constant_input():
     m = icsus.model("conventional")
-    s0 = mode_sensitivities(m, SPORT)
-    s1 = mode_sensitivities(m, SPORT, inputs={"Ft2": SPORT["Ft2"]})
-    # linear kinematics: the state matrix does not depend on the operating point
-    np.testing.assert_allclose(s1.wn_hz, s0.wn_hz, rtol=1e-12, atol=1e-15)
+    lin = linear_idealization(SPORT)  # with its stops, Ft2 puts the front on its top-out stop
+    s0 = mode_sensitivities(m, lin)
+    s1 = mode_sensitivities(m, lin, inputs={"Ft2": SPORT["Ft2"]})
+    # linear kinematics: the state matrix does not depend on the operating point. With
+    # c_i_rebound = c_i the damping branch a ~1e-18 velocity of the numerical equilibrium picks
+    # is immaterial: compare the sum of each damper's two columns
+    names = list(s0.parameter_names)
+
+    def merged(a):
+        a = np.array(a, dtype=float)
+        for c in ("c1", "c2"):
+            if c in names and f"{c}_rebound" in names:
+                i, j = names.index(c), names.index(f"{c}_rebound")
+                a[:, i] += a[:, j]
+                a[:, j] = 0.0
+        return a
+
+    np.testing.assert_allclose(merged(s1.wn_hz), merged(s0.wn_hz), rtol=1e-12, atol=1e-9)
     json.dumps(s1.to_dict(), allow_nan=False)
 
 

@@ -61,6 +61,11 @@ def parameter_vector(model: Model, params: Mapping[str, float] | np.ndarray) -> 
             _check(n, v)
         return vec
     missing = [n for n in model.parameter_names if n not in params]
+    if missing:  # a plain mapping without the bounded suspension's keys: no stops, linear laws
+        from .params import bounded_neutral
+
+        params = {**params, **bounded_neutral(params)}
+        missing = [n for n in model.parameter_names if n not in params]
     if missing:
         raise ParameterError(
             f"model {model.name!r} needs parameter(s) {', '.join(missing)} that the set lacks"

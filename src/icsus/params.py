@@ -59,6 +59,7 @@ __all__ = [
     "check_stops",
     "check_given",
     "linear_idealization",
+    "bounded_neutral",
 ]
 
 #: Suffixes of parameter files: TOML, or JSON with the same keys (``"sources"`` an object).
@@ -680,6 +681,24 @@ def travel_limits(params: Mapping[str, Any]) -> dict[str, float]:
         for t, _ in STOPS.values()
         if t in params and sources.get(t) != NO_TRAVEL_SOURCE
     }
+
+
+def bounded_neutral(params: Mapping[str, Any]) -> dict[str, Any]:
+    """The bounded-suspension values a mapping without them stands for: no stops (coefficients
+    and travels 0), the fifth power, symmetric dampers (``c_rebound = c``), no knee, linear
+    springs; only the names ``params`` lacks. What a file without the keys gets by default."""
+    out: dict[str, Any] = {}
+    for name, (travel, _) in STOPS.items():
+        out.setdefault(name, 0.0)
+        out.setdefault(travel, 0.0)
+    out["n_stop"] = 5.0
+    for c in ("c", "c1", "c2"):
+        if c in params:
+            out[f"{c}_rebound"] = params[c]
+    for ratio, knee in _KNEES.items():
+        out[ratio], out[knee] = 1.0, 1.0
+    out |= {"prog": 0.0, "prog1": 0.0, "prog2": 0.0}
+    return {k: v for k, v in out.items() if k not in params}
 
 
 def linear_idealization(params: ParameterSet) -> ParameterSet:
