@@ -349,6 +349,11 @@ def test_sensitivities_with_a_constant_input():
                 i, j = names.index(c), names.index(f"{c}_rebound")
                 a[:, i] += a[:, j]
                 a[:, j] = 0.0
+        # off static the spring rate k (1 + prog x) depends on the progression: its columns are
+        # what the operating point does change
+        for n in ("prog1", "prog2"):
+            if n in names:
+                a[:, names.index(n)] = 0.0
         return a
 
     np.testing.assert_allclose(merged(s1.wn_hz), merged(s0.wn_hz), rtol=1e-12, atol=1e-9)
