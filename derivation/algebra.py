@@ -12,9 +12,11 @@ symbols in their place in one pass (``xreplace``) when that is the same substitu
 
 from __future__ import annotations
 
+import functools
+
 import sympy as sp
 
-__all__ = ["linear_root", "substitute", "Deferred", "expand_deferred"]
+__all__ = ["linear_root", "substitute", "Deferred", "expand_deferred", "Ramp"]
 
 
 def linear_root(expr: sp.Expr, x: sp.Symbol) -> sp.Expr:
@@ -62,6 +64,76 @@ class Deferred(sp.Function):
 def expand_deferred(expr: sp.Expr) -> sp.Expr:
     """``expr`` with every :class:`Deferred` node replaced by its closed form."""
     expr = sp.sympify(expr)
-    if not expr.has(Deferred):
-        return expr
-    return expr.replace(lambda a: isinstance(a, Deferred), lambda a: a.expanded())
+    # one xreplace of the distinct nodes (``replace`` with a predicate walks and rebuilds the
+    # whole tree); again while a closed form holds another deferred node
+    while nodes := deferred_nodes(expr):
+        expr = expr.xreplace({a: _expanded(a) for a in nodes})
+    return expr
+
+
+def deferred_nodes(expr: sp.Basic) -> set[Deferred]:
+    """The distinct :class:`Deferred` nodes of ``expr``, each shared subtree walked once
+    (``atoms`` walks a subtree as often as it occurs: the models' trees share most of theirs)."""
+    found: set[Deferred] = set()
+    seen: set[sp.Basic] = set()
+    stack = [expr]
+    while stack:
+        e = stack.pop()
+        if e in seen:
+            continue
+        seen.add(e)
+        if isinstance(e, Deferred):
+            found.add(e)
+        elif e.args:
+            stack.extend(e.args)
+    return found
+
+
+@functools.lru_cache(maxsize=4096)
+def _expanded(node: Deferred) -> sp.Expr:
+    """A node's closed form, once per distinct node (the models share theirs)."""
+    return node.expanded()
+
+
+class Ramp(sp.Function):
+    """``Ramp(x) = max(0, x)``, the positive part of the element laws (a unilateral tyre, a
+    blow-off knee), as one node that evaluates only on numbers.
+
+    ``sympy.Max(0, x)`` re-runs its argument reduction (``_find_localzeros``: relational tests and
+    ``factor_terms`` of both arguments) every time a stage rebuilds it in ``subs``, ``xreplace``
+    or the emitter's CSE: a fifth of the derivation once. ``Ramp`` is the same function with the
+    same derivative (``Heaviside(x)``, ``H(0) = 1/2`` as ``diff(Max(0, x), x)`` has it); the
+    emitter prints it as CasADi's ``fmax(0, x)`` and :meth:`as_max` gives the ``Max`` form.
+    """
+
+    @classmethod
+    def eval(cls, x):
+        if x.is_number:
+            return sp.Max(0, x)
+        return None
+
+    def fdiff(self, argindex: int = 1) -> sp.Expr:
+        return sp.Heaviside(self.args[0])
+
+    def _eval_rewrite_as_Max(self, x, **kwargs):
+        return sp.Max(0, x)
+
+    def _sympystr(self, printer) -> str:  # printed as the Max it is (records, MODELS.md)
+        return f"Max(0, {printer._print(self.args[0])})"
+
+    def _latex(self, printer) -> str:
+        return rf"\max\left(0, {printer._print(self.args[0])}\right)"
+
+    def as_max(self) -> sp.Expr:
+        return sp.Max(0, self.args[0])
+
+    def _eval_is_extended_real(self):
+        return self.args[0].is_extended_real
+
+    def _eval_is_extended_nonnegative(self):
+        if self.args[0].is_extended_real:
+            return True
+        return None
+
+    #: what ``lambdify`` calls (numbers, numpy arrays and mpmath numbers alike)
+    _imp_ = staticmethod(lambda x: (x > 0) * x)

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from .algebra import Ramp
 from .elements import Element
 
 __all__ = ["BlowOffKnee"]
@@ -39,9 +40,9 @@ class BlowOffKnee(Element):
         return (self.damping, self.rebound, self.knee, self.ratio)
 
     def damper_force(self, v: sp.Expr) -> sp.Expr:
-        over, under = sp.Max(0, v - self.knee), sp.Max(0, -v - self.knee)
+        over, under = Ramp(v - self.knee), Ramp(-v - self.knee)
         return -(1 - self.ratio) * (self.damping * over - self.rebound * under)
 
     def dissipation(self, v: sp.Expr) -> sp.Expr:
-        over, under = sp.Max(0, v - self.knee), sp.Max(0, -v - self.knee)
+        over, under = Ramp(v - self.knee), Ramp(-v - self.knee)
         return -(1 - self.ratio) * (self.damping * over**2 + self.rebound * under**2) / 2

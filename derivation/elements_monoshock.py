@@ -139,10 +139,13 @@ LINKAGE = Linkage(
 
 
 @functools.cache
-def _closed_form(order: int) -> sp.Expr:
+def closed_form(order: int) -> sp.Expr:
     """The ``order``-th derivative of the unit length in :data:`PSI` (closed form)."""
-    lu = LINKAGE.closure(PSI)["unit_length"]
-    return sp.diff(lu, PSI, order) if order else lu
+    if order == 0:
+        return LINKAGE.closure(PSI)["unit_length"]
+    # one derivative of the previous order: sympy's n-th derivative in one call runs
+    # factor_terms(signsimp(.)) on the whole closed form (seconds a call)
+    return sp.diff(closed_form(order - 1), PSI)
 
 
 class UnitLength(Deferred):
@@ -160,7 +163,7 @@ class UnitLength(Deferred):
     def expanded(self) -> sp.Expr:
         n, psi, *points = self.args
         values = dict(zip(LINKAGE.parameters, points, strict=True))
-        return _closed_form(int(n)).xreplace({PSI: psi, **values})
+        return closed_form(int(n)).xreplace({PSI: psi, **values})
 
 
 def unit_length(psi: sp.Expr, order: int = 0) -> sp.Expr:
@@ -279,8 +282,8 @@ def curves() -> tuple[tuple[sp.Symbol, ...], tuple[sp.Expr, ...]]:
     lu = cl["unit_length"]
     u = lu.xreplace({PSI: 0}) - lu
     q = S.l2 * (sp.sin(S.alpha2) - sp.sin(S.alpha2 + PSI))
-    u1, u2 = sp.diff(u, PSI), sp.diff(u, PSI, 2)
-    q1, q2 = sp.diff(q, PSI), sp.diff(q, PSI, 2)
+    u1, q1 = sp.diff(u, PSI), sp.diff(q, PSI)
+    u2, q2 = sp.diff(u1, PSI), sp.diff(q1, PSI)  # (not diff(., PSI, 2): see closed_form)
     mr = u1 / q1
     slope = (u2 * q1 - u1 * q2) / q1**3
     rate = S.ms_k * mr**2 + (f0 + S.ms_k * u) * slope

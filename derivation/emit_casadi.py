@@ -1,14 +1,24 @@
 """The sympy -> CasADi emitter.
 
-Writes readable Python modules that build ``casadi.Function`` objects. It runs sympy's common
-subexpression elimination first, orders everything deterministically, prints only constructs it
-knows (anything else raises :class:`EmitError` naming the construct) and never evaluates strings.
+Writes readable Python modules that build ``casadi.Function`` objects. Every subexpression that
+the expressions share (a node of their graph with more than one parent) is computed once, into a
+numbered temporary, before its first use (:func:`shared_nodes`); everything is ordered
+deterministically, only constructs it knows are printed (anything else raises
+:class:`EmitError` naming the construct) and no string is ever evaluated.
+
+The sharing is read off the expression graph as sympy already holds it (equal subtrees are one
+object to the hash), in one walk: ``sympy.cse`` found the same temporaries but rebuilt every
+expression around them through sympy's constructors and sorted them canonically, which was a
+fifth of the whole derivation. What ``cse``'s extra pass added (common factors of different sums
+and products) CasADi's ``cse`` finds in the built graph: the printed products and sums keep
+sympy's canonical argument order, so their shared leading parts are equal CasADi nodes.
 The body is formatted with ruff and fingerprinted; the header carries the generator, a do-not-edit
 line, the operation count and that fingerprint, and nothing that changes when nothing changed.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import subprocess
 import sys
@@ -16,7 +26,7 @@ from collections.abc import Sequence
 
 import sympy as sp
 
-from .algebra import expand_deferred
+from .algebra import Ramp, expand_deferred
 
 __all__ = ["EmitError", "CasadiPrinter", "emit_module", "fingerprint", "format_code"]
 
@@ -55,13 +65,26 @@ _REL = {
 class CasadiPrinter:
     """Prints a sympy expression as CasADi Python code; symbols map to given names."""
 
-    def __init__(self, names: dict[sp.Symbol, str]):
+    def __init__(self, names: dict[sp.Symbol, str], temps: dict[sp.Basic, str] | None = None):
         self.names = names
+        self.temps = {} if temps is None else temps  # shared nodes already computed, by name
 
     def __call__(self, expr: sp.Basic) -> str:
         return self.print(sp.sympify(expr))
 
+    def define(self, e: sp.Basic) -> str:
+        """The code of node ``e`` itself (its arguments by their temporaries where they have one)."""
+        name = self.temps.pop(e, None)
+        try:
+            return self.print(e)
+        finally:
+            if name is not None:
+                self.temps[e] = name
+
     def print(self, e: sp.Basic) -> str:  # noqa: C901 - one dispatch table, kept flat
+        name = self.temps.get(e)
+        if name is not None:
+            return name
         if isinstance(e, sp.Symbol):
             if e not in self.names:
                 raise EmitError(f"symbol {e.name!r} is not an argument of the emitted function")
@@ -77,32 +100,9 @@ class CasadiPrinter:
         if e is sp.E:
             return "ca.exp(1.0)"
         if isinstance(e, sp.Add):
-            terms = sorted(e.args, key=sp.default_sort_key)
-            out = self.print(terms[0])
-            for t in terms[1:]:
-                coeff, rest = t.as_coeff_Mul()
-                if coeff.is_number and coeff < 0:
-                    out += " - " + self._factor(-coeff * rest)
-                else:
-                    out += " + " + self._factor(t)
-            return f"({out})"
+            return self._add(e)
         if isinstance(e, sp.Mul):
-            coeff, rest = e.as_coeff_Mul()
-            if coeff == -1:
-                return f"(-{self._factor(rest)})"
-            num, den = [], []
-            for f in sorted(e.args, key=sp.default_sort_key):
-                if isinstance(f, sp.Pow) and f.exp.is_number and f.exp < 0:
-                    den.append(self._factor(sp.Pow(f.base, -f.exp)))
-                elif isinstance(f, sp.Rational) and not isinstance(f, sp.Integer):
-                    num.append(f"{f.p}.0")
-                    den.append(f"{f.q}.0")
-                else:
-                    num.append(self._factor(f))
-            txt = " * ".join(num) if num else "1.0"
-            if den:
-                txt += " / " + (den[0] if len(den) == 1 else "(" + " * ".join(den) + ")")
-            return f"({txt})"
+            return self._mul(e)
         if isinstance(e, sp.Pow):
             base, ex = e.base, e.exp
             if ex == sp.S.Half:
@@ -124,6 +124,8 @@ class CasadiPrinter:
             return self._fold("ca.logic_or", sorted(e.args, key=sp.default_sort_key))
         if isinstance(e, sp.Not):
             return f"ca.logic_not({self.print(e.args[0])})"
+        if isinstance(e, Ramp):
+            return f"ca.fmax(0.0, {self.print(e.args[0])})"
         if type(e) in _FOLD:
             return self._fold(_FOLD[type(e)], sorted(e.args, key=sp.default_sort_key))
         if isinstance(e, sp.Heaviside):  # step of a nonlinear element law; H(0) as sympy has it
@@ -139,6 +141,39 @@ class CasadiPrinter:
         raise EmitError(
             f"cannot translate sympy construct {type(e).__name__} ({sp.srepr(e)[:80]}) to CasADi"
         )
+
+    def _add(self, e: sp.Add) -> str:
+        terms = sorted(e.args, key=sp.default_sort_key)
+        out = self.print(terms[0])
+        for t in terms[1:]:
+            coeff, rest = t.as_coeff_Mul()
+            if t in self.temps:  # computed once already: use it as it is
+                out += " + " + self.temps[t]
+            elif coeff.is_number and coeff < 0:
+                out += " - " + self._factor(-coeff * rest)
+            else:
+                out += " + " + self._factor(t)
+        return f"({out})"
+
+    def _mul(self, e: sp.Mul) -> str:
+        coeff, rest = e.as_coeff_Mul()
+        if coeff == -1:
+            return f"(-{self._factor(rest)})"
+        num, den = [], []
+        for f in sorted(e.args, key=sp.default_sort_key):
+            if f in self.temps:
+                num.append(self.temps[f])
+            elif isinstance(f, sp.Pow) and f.exp.is_number and f.exp < 0:
+                den.append(self._factor(sp.Pow(f.base, -f.exp)))
+            elif isinstance(f, sp.Rational) and not isinstance(f, sp.Integer):
+                num.append(f"{f.p}.0")
+                den.append(f"{f.q}.0")
+            else:
+                num.append(self._factor(f))
+        txt = " * ".join(num) if num else "1.0"
+        if den:
+            txt += " / " + (den[0] if len(den) == 1 else "(" + " * ".join(den) + ")")
+        return f"({txt})"
 
     def _factor(self, e: sp.Basic) -> str:
         return self.print(e)
@@ -158,11 +193,23 @@ class CasadiPrinter:
         return f"ca.if_else({self.print(cond)}, {self.print(val)}, {self._piecewise(rest)})"
 
 
+@functools.cache
+def _ruff() -> list[str]:
+    """The pinned ruff's own binary (``python -m ruff`` starts an interpreter to find it: four
+    times the cost of the format itself, for each of the forty-odd modules)."""
+    try:
+        from ruff.__main__ import find_ruff_bin
+
+        return [str(find_ruff_bin())]
+    except (ImportError, FileNotFoundError):  # pragma: no cover - a ruff without the helper
+        return [sys.executable, "-m", "ruff"]
+
+
 def format_code(code: str) -> str:
     """Format with the pinned ruff, so the bytes do not depend on how the printer spaced them."""
     try:
         res = subprocess.run(
-            [sys.executable, "-m", "ruff", "format", "--line-length", "100", "-"],
+            [*_ruff(), "format", "--line-length", "100", "-"],
             input=code,
             capture_output=True,
             text=True,
@@ -190,6 +237,48 @@ def _vector_args(
     return lines, names
 
 
+def _shareable(e: sp.Basic) -> bool:
+    """A node worth a temporary: an expression with arguments (not a symbol, number or pair)."""
+    return isinstance(e, sp.Expr) and bool(e.args) and not e.is_Number
+
+
+def shared_nodes(exprs: Sequence[sp.Basic]) -> tuple[list[sp.Basic], set[sp.Symbol], int]:
+    """The shared nodes of ``exprs`` in the order they can be computed, the symbols the
+    expressions use and their operation count with every shared node computed once.
+
+    One depth-first walk of the expression graph (each distinct node visited once, its
+    arguments in sympy's own canonical order, so the order does not depend on the hash seed)
+    counts each node's parents; a node reached from two parents, or an output reached again, is
+    shared. Children come before their parents in the returned list."""
+    parents: dict[sp.Basic, int] = {}
+    expanded: set[sp.Basic] = set()
+    order: list[sp.Basic] = []  # post-order: a node after all of its arguments
+    symbols: set[sp.Symbol] = set()
+    ops = 0
+    for root in exprs:
+        parents[root] = parents.get(root, 0) + 1
+        stack: list[tuple[sp.Basic, bool]] = [(root, False)]
+        while stack:
+            e, done = stack.pop()
+            if done:
+                order.append(e)
+                continue
+            if e in expanded:  # reached again: its arguments are (being) walked already
+                continue
+            expanded.add(e)
+            if isinstance(e, sp.Symbol):
+                symbols.add(e)
+            if not e.args:
+                continue
+            ops += max(1, len(e.args) - 1) if isinstance(e, sp.Expr) else 0
+            stack.append((e, True))
+            for a in reversed(e.args):  # the first argument walked first
+                parents[a] = parents.get(a, 0) + 1
+                if a not in expanded:
+                    stack.append((a, False))
+    return [e for e in order if parents[e] > 1 and _shareable(e)], symbols, ops
+
+
 def emit_function(
     fname: str,
     args: Sequence[tuple[str, Sequence[sp.Symbol]]],
@@ -197,19 +286,13 @@ def emit_function(
     exprs: Sequence[sp.Expr],
     doc: str,
 ) -> tuple[str, int]:
-    """Code of ``def fname() -> ca.Function`` and its operation count after CSE."""
+    """Code of ``def fname() -> ca.Function`` and its operation count, shared nodes once."""
     exprs = [expand_deferred(e) for e in exprs]  # closed forms written out (algebra.Deferred)
-    repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"), order="canonical")
-    ops = int(sum(sp.count_ops(r) for _, r in repl) + sum(sp.count_ops(r) for r in reduced))
+    shared, used, ops = shared_nodes(exprs)
     decl, names = _vector_args(args)
     body = [f"def {fname}() -> ca.Function:", f'    """{doc}"""']
     body += ["    " + d for d in decl]
     # unpack only the arguments the expressions use, in argument order
-    used = (
-        set().union(*[r.free_symbols for _, r in repl], *[r.free_symbols for r in reduced])
-        if exprs
-        else set()
-    )
     local: dict[sp.Symbol, str] = {}
     for _, syms in args:
         for s in syms:
@@ -217,13 +300,18 @@ def emit_function(
                 local[s] = s.name
                 body.append(f"    {s.name} = {names[s]}")
     printer = CasadiPrinter(local)
-    for t, r in repl:
-        body.append(f"    {t.name} = {printer(r)}")
-        local[t] = t.name
-    outs = ", ".join(printer(r) for r in reduced)
+    prefix = "t"  # the temporaries' names, clear of every argument's
+    while any(s.name.startswith(prefix) and s.name[len(prefix) :].isdigit() for s in used):
+        prefix = "_" + prefix
+    for i, node in enumerate(shared):
+        body.append(f"    {prefix}{i} = {printer.define(node)}")
+        printer.temps[node] = f"{prefix}{i}"
+    outs = ", ".join(printer(r) for r in exprs)
     argnames = ", ".join(a for a, _ in args)
     argstrs = ", ".join(f'"{a}"' for a, _ in args)
-    body.append(f"    {out_name} = ca.vertcat({outs})")
+    # CasADi's own CSE merges what the printed products and sums share beyond sympy's nodes
+    # (their common leading factors and terms: the printer keeps sympy's canonical order)
+    body.append(f"    {out_name} = ca.cse(ca.vertcat({outs}))")
     body.append(
         f'    return ca.Function("{fname}", [{argnames}], [{out_name}], [{argstrs}], ["{out_name}"])'
     )

@@ -13,6 +13,8 @@ is kept as an explicit expression so the numeric side can refuse a geometry with
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import sympy as sp
@@ -79,28 +81,41 @@ def static_equilibrium(fb: free_bodies.FreeBodies, wb: balances.WholeBody) -> St
 
 
 def solve_preloads(
-    heave: sp.Expr, pitch: sp.Expr, unknowns: tuple[sp.Symbol, ...], name: str
+    heave: sp.Expr,
+    pitch: sp.Expr,
+    unknowns: tuple[sp.Symbol, ...],
+    name: str,
+    tidy: Callable[[sp.Expr], sp.Expr] = sp.factor,
 ) -> tuple[dict[sp.Symbol, sp.Expr], sp.Expr, sp.Expr]:
     """The preloads from the static balances (heave and pitch residuals at rest), for every route.
 
     Both balances are linear in the preloads. With two preloads both are solved; with one, heave
     fixes it and the pitch residual divided by it is the solvability condition (the
     interconnected layout's ``d1*L1/r1 = d2*L2/r2``). Returns the preloads, the condition (0 when
-    always solvable) and the pitch moment left at rest; each in sympy's ``factor`` form.
+    always solvable) and the pitch moment left at rest (0 with two preloads: the solve is exact);
+    each in the ``tidy`` form: sympy's ``factor`` (the linear models' readable forms), or a cheaper
+    one where nobody reads the form (the exact kinematics' trigonometric terms: ``together``, a
+    twentieth of ``factor``'s cost there). Whether the preloads are unique is decided by ``cancel``
+    of the determinant, which is zero exactly when the determinant is.
     """
+    pre, condition, residual = _solve_preloads(heave, pitch, tuple(unknowns), name, tidy)
+    return dict(pre), condition, residual
+
+
+@functools.lru_cache(maxsize=256)  # pure: the linear rigid, tyred and seated models share theirs
+def _solve_preloads(heave, pitch, unknowns, name, tidy):
     unknowns = list(unknowns)
     eqs = [heave, pitch] if len(unknowns) == 2 else [heave]
     if len(unknowns) not in (1, 2):
         raise RuntimeError(f"static equilibrium of {name!r}: {len(unknowns)} preloads")
     A, b = sp.linear_eq_to_matrix(eqs, unknowns)
-    if sp.factor(A.det()) == 0:
+    if sp.cancel(A.det()) == 0:
         raise RuntimeError(f"static equilibrium of {name!r} is not unique")
-    pre = {s: sp.factor(v) for s, v in zip(unknowns, A.LUsolve(b), strict=True)}
+    pre = {s: tidy(v) for s, v in zip(unknowns, A.LUsolve(b), strict=True)}
     if len(unknowns) == 2:
-        condition = sp.S.Zero
-    else:
-        condition = sp.factor(pitch.subs(pre) / pre[unknowns[0]])
-    return pre, condition, sp.factor(pitch.subs(pre))
+        return pre, sp.S.Zero, sp.S.Zero
+    residual = tidy(pitch.subs(pre))
+    return pre, tidy(residual / pre[unknowns[0]]), residual
 
 
 @dataclass(frozen=True)

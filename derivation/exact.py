@@ -49,6 +49,7 @@ from dataclasses import dataclass
 import sympy as sp
 
 from . import fork, free_bodies
+from .algebra import Ramp
 from .algebra import substitute as put
 from .components import DRIVES, Drive
 from .symbols import S
@@ -270,7 +271,7 @@ def derive(
         )
         acc = {S.xddot: inertia.acceleration}
         arm_loads = inertia.arm_loads
-        body_loads = [(p, (f[0].subs(acc), f[1])) for p, f in inertia.body_loads]
+        body_loads = [(p, (put(f[0], acc), f[1])) for p, f in inertia.body_loads]
     else:
         acc, body_loads, arm_loads = {}, [], {}
     # the chain pull on the rear arm and wheel; its reaction on the engine sprocket is internal
@@ -282,7 +283,7 @@ def derive(
     for side, i, Fi in (("front", 1, springs.F1), ("rear", 2, springs.F2)):
         if side not in g.pivot:  # the fork's lower legs along the current axis (fork.py)
             ground = [(g.contact[side], (-S.Fb1, S.R1)), *arm_loads.get(side, [])]
-            loads[i] = fork.axial_wheel_load(fg.axis, Fi, ground, S.R1).subs(acc)
+            loads[i] = put(fork.axial_wheel_load(fg.axis, Fi, ground, S.R1), acc)
             continue
         Xp, Zp = g.pivot[side]
         Xc, Zcon = g.contact[side]
@@ -292,11 +293,11 @@ def derive(
             getattr(S, f"h{i}"): Zp - Zcon,
             getattr(S, f"F{i}"): Fi,
         }
-        loads[i] = arms[side].wheel_load.subs(arm).subs(drive_values).subs(acc)
+        loads[i] = put(put(put(arms[side].wheel_load, arm), drive_values), acc)
         # the contact load of a unit compressive lever force (the arm balance is linear in F_i):
         # what an end stop's torque about the pivot adds, as the springs' does
         lever_force = getattr(S, f"F{i}")
-        stop_load[i] = sp.diff(arms[side].wheel_load, lever_force).subs(arm).subs(drive_values)
+        stop_load[i] = put(put(sp.diff(arms[side].wheel_load, lever_force), arm), drive_values)
     # static equilibrium at the reference configuration: solve the preloads
     N1s, N2s = put(loads[1], rest), put(loads[2], rest)
     pts = {
@@ -312,14 +313,16 @@ def derive(
         return heave, pitch
 
     heave0, pitch0 = (put(e, rest) for e in balances(N1s, N2s))
-    pre, condition, residual = solve_preloads(heave0, pitch0, layout.preloads, layout.name)
-    pre = {k: v.subs(back) for k, v in pre.items()}
-    condition = condition.subs(back)
-    residual = residual.subs(back)
-    N1 = loads[1].subs(back).subs(pre)
-    N2 = loads[2].subs(back).subs(pre)
-    N1_static = sp.factor(N1s.subs(back).subs(pre))
-    N2_static = sp.factor(N2s.subs(back).subs(pre))
+    pre, condition, residual = solve_preloads(
+        heave0, pitch0, layout.preloads, layout.name, tidy=sp.together
+    )
+    pre = {k: put(v, back) for k, v in pre.items()}
+    condition = put(condition, back)
+    residual = put(residual, back)
+    N1 = put(put(loads[1], back), pre)
+    N2 = put(put(loads[2], back), pre)
+    N1_static = sp.together(put(put(N1s, back), pre))
+    N2_static = sp.together(put(put(N2s, back), pre))
     # exact wheel travels and the end stops (zero at rest: the static position is off both
     # stops; derivation/elements_stop.py). The stop sits in the suspension, as the springs do:
     # the travel is the axle's displacement along the chassis's own vertical, Dh_i = l_i (sin
@@ -338,11 +341,11 @@ def derive(
             W[i] = layout.with_wheel_stop(i, N, dh[f"Dh{i}"])
             continue
         l, d = getattr(S, f"l{i}"), getattr(S, f"d{i}")
-        dh[f"Dh{i}"] = (l * (sp.sin(g.phi[side]) - sp.sin(A0[side]))).subs(back)
+        dh[f"Dh{i}"] = put(l * (sp.sin(g.phi[side]) - sp.sin(A0[side])), back)
         e = layout.wheel_stops[i]
         stop[i] = e.force(e.travel(dh[f"Dh{i}"]))
-        torque_arm = (l * sp.cos(g.phi[side])).subs(back)
-        W[i] = N + (stop_load[i].subs(back).subs(pre) / d) * torque_arm * stop[i]
+        torque_arm = put(l * sp.cos(g.phi[side]), back)
+        W[i] = N + (put(put(stop_load[i], back), pre) / d) * torque_arm * stop[i]
     W1, W2 = W[1], W[2]
     heave, pitch = balances(W1, W2)
     heave, pitch = put(heave, back), put(pitch, back)
@@ -350,8 +353,8 @@ def derive(
     if wheels == "tyred":
         R1_static = N1_static + S.m1 * S.g
         R2_static = N2_static + S.m2 * S.g
-        R1 = sp.Max(0, tyre_force(R1_static, S.kt1, S.ct1, 1))  # unilateral contact
-        R2 = sp.Max(0, tyre_force(R2_static, S.kt2, S.ct2, 2))
+        R1 = Ramp(tyre_force(R1_static, S.kt1, S.ct1, 1))  # unilateral contact
+        R2 = Ramp(tyre_force(R2_static, S.kt2, S.ct2, 2))
         z1ddot = wheel_balance(S.m1, R1, W1, S.z1ddot)
         z2ddot = wheel_balance(S.m2, R2, W2, S.z2ddot)
     else:

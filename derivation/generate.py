@@ -780,24 +780,27 @@ def _jobs() -> int:
 #: Relative CPU cost of one piece of each kind (seconds on a 2-core machine, measured with
 #: ``ICSUS_DERIVE_JOBS=1``); only the balance of the workers depends on them, never the output.
 _COST = {
-    ("model", "exact", "rigid"): 2.0,
-    ("model", "exact", "tyred"): 1.5,
-    ("model", "linear", "rigid"): 0.7,
-    ("model", "linear", "tyred"): 0.7,
-    "steering": 0.9,
-    "verify": 4.5,
-    "figures": 0.8,
-    "steering-verification": 1.0,
-    "linearization": 0.1,
-    "drive": 0.3,
-    "readings": 0.6,
+    ("model", "exact", "rigid"): 0.6,
+    ("model", "exact", "tyred"): 0.5,
+    ("model", "linear", "rigid"): 0.6,
+    ("model", "linear", "tyred"): 0.5,
+    ("seated", "linear", "rigid"): 0.6,
+    ("seated", "linear", "tyred"): 0.6,
+    "steering": 0.8,
+    "verify": 2.6,
+    "figures": 0.05,
+    "steering-verification": 0.9,
+    "linearization": 0.01,
+    "drive": 0.35,
+    "readings": 0.5,
+    "monoshock": 0.2,
 }
 
 
 def _cost(task: tuple[str, object]) -> float:
     """The piece's cost from :data:`_COST` (1 s for a kind it does not list)."""
     kind, arg = task
-    return _COST.get(("model", *arg[1:]) if kind == "model" else kind, 1.0)
+    return _COST.get((kind, *arg[1:]) if kind in ("model", "seated") else kind, 1.0)
 
 
 def _affinities() -> list[list[tuple[str, object]]]:
@@ -805,8 +808,8 @@ def _affinities() -> list[list[tuple[str, object]]]:
 
     The exact rigid-wheel models and the linearization share the geometric stiffness; the exact
     tyred models share the tyred linear equivalent; the linear models of a wheel model share
-    their stages, and the verification, the readings and §5's figures the rigid linear ones; the
-    steering layouts and their verification share the linkage geometry.
+    their stages; the verification, the readings and §5's figures share the thesis's readings;
+    the steering layouts and their verification share the linkage geometry.
     """
     models = sorted(REGISTRY)
 
@@ -817,7 +820,8 @@ def _affinities() -> list[list[tuple[str, object]]]:
     groups = [
         [*of("exact", "rigid"), ("linearization", None)],
         of("exact", "tyred"),
-        [("verify", None), *of("linear", "rigid"), ("readings", None), ("figures", None)],
+        [("verify", None), ("readings", None), ("figures", None)],
+        of("linear", "rigid"),
         [*of("linear", "tyred"), ("drive", None)],
         [*steer, ("steering-verification", None)],
         [("seated", k) for k in sorted(SEATED) if k[2] == "rigid"],

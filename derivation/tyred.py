@@ -35,7 +35,7 @@ from dataclasses import dataclass, replace
 import sympy as sp
 
 from . import balances, equations_of_motion, free_bodies
-from .algebra import linear_root
+from .algebra import Ramp, linear_root
 from .algebra import substitute as put
 from .components import DRIVES, Drive
 from .rider import RIDERS, Rider, solve_accelerations
@@ -166,8 +166,8 @@ def derive(
     P1s = st.R1 + S.m1 * S.g
     P2s = st.R2 + S.m2 * S.g
     # unilateral contact: the tyre pushes, never pulls; a tyre unloaded to zero leaves the road
-    P1 = sp.Max(0, tyre_force(P1s, S.kt1, S.ct1, 1))
-    P2 = sp.Max(0, tyre_force(P2s, S.kt2, S.ct2, 2))
+    P1 = Ramp(tyre_force(P1s, S.kt1, S.ct1, 1))
+    P2 = Ramp(tyre_force(P2s, S.kt2, S.ct2, 2))
     sf = fb.springs
     springs = {
         name: getattr(sf, name).subs(st.preloads).subs(sub)

@@ -23,6 +23,7 @@ import sympy as sp
 from sympy.physics.units.systems.si import dimsys_SI
 
 from . import balances, equations_of_motion, free_bodies, kinematics
+from .algebra import Ramp
 from .symbols import S, dimension_of
 from .thesis import CHAIN_RELATIONS, TRANSCRIPTION, Printed
 
@@ -121,6 +122,8 @@ def _dims(e: sp.Expr) -> Dims:
         if not e.exp.is_number:
             raise DimensionUndetermined(f"symbolic exponent in {e}")
         return _times({}, _dims(e.base), sp.nsimplify(e.exp))
+    if isinstance(e, Ramp):
+        e = e.as_max()
     if isinstance(e, (sp.Max, sp.Min)):  # the nonlinear laws: a literal 0 fits any dimension
         ds = [_dims(a) for a in e.args if not (a.is_number and a == 0)]
         for a, d in zip(e.args, ds, strict=False):
@@ -362,9 +365,9 @@ def _cancelled(e: sp.Expr) -> sp.Expr:
 
 
 def _tidy(e: sp.Expr) -> sp.Expr:
-    """The residual as one cancelled fraction: the form the zero test computed (no second pass,
-    no factoring for display)."""
-    return _cancelled(sp.expand(e))
+    """The residual as the zero test saw it: expanded (a differing equation is settled by
+    :func:`_clearly_nonzero` before any ``cancel``, and none is run for display)."""
+    return sp.expand(e)
 
 
 def _fmt_subs(sub: dict) -> str:

@@ -42,3 +42,25 @@ def test_linear_root_reads_off_the_root_and_refuses_a_nonlinear_equation():
     assert sp.simplify(linear_root(sp.Eq(a * x + y, z), x) - (z - y) / a) == 0
     with pytest.raises(ValueError, match="not linear in x"):
         linear_root(x**2 - 1, x)
+
+
+def test_ramp_is_max_of_zero_with_its_derivative_and_numbers():
+    """``Ramp(x)`` is ``Max(0, x)``: the same value at numbers (it evaluates there), the same
+    derivative (``Heaviside``, ``H(0) = 1/2``), the same print and LaTeX, the same lambdified
+    numbers (numpy arrays and mpmath), and it does not re-evaluate on symbols."""
+    import mpmath
+    import numpy as np
+
+    from derivation.algebra import Ramp
+
+    u, v = sp.symbols("u v", real=True)
+    assert Ramp(sp.Integer(-3)) == 0 and Ramp(sp.Rational(5, 2)) == sp.Rational(5, 2)
+    assert Ramp(u - v).diff(u) == sp.Max(0, u - v).diff(u) == sp.Heaviside(u - v)
+    assert Ramp(u - v).diff(v) == sp.Max(0, u - v).diff(v)
+    assert str(Ramp(u - v)) == str(sp.Max(0, u - v)) and sp.latex(Ramp(u)) == sp.latex(sp.Max(0, u))
+    assert Ramp(u - v).as_max() == sp.Max(0, u - v) == Ramp(u - v).rewrite(sp.Max)
+    assert Ramp(u).subs(u, -2) == 0 and Ramp(u).subs(u, v + 1) == Ramp(v + 1)
+    f = sp.lambdify((u, v), Ramp(u - v))
+    np.testing.assert_array_equal(f(np.array([-1.0, 0.0, 2.5]), 0.5), [0.0, 0.0, 2.0])
+    g = sp.lambdify((u, v), Ramp(u - v), "mpmath")
+    assert g(mpmath.mpf(3), 1) == 2 and g(mpmath.mpf(1), 3) == 0

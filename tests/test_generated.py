@@ -13,7 +13,7 @@ import sympy as sp
 
 import icsus
 from derivation import emit_casadi, generate
-from derivation.algebra import expand_deferred
+from derivation.algebra import Ramp, expand_deferred
 from derivation.check_derived import compare
 from tests import _derived as derived
 from tests._family_points import chain_point
@@ -187,6 +187,7 @@ def test_emitter_translates_supported_constructs_faithfully():
         sp.Piecewise((a, a > b), (b, True)),
         sp.Rational(3, 7) * a - sp.pi,
         sp.Abs(a) ** sp.Rational(3, 2),
+        Ramp(a - b) * sp.cos(a) + Ramp(b),
     ]
     code, _ = emit_casadi.emit_function("f", [("v", (a, b))], "out", exprs, "test")
     ns: dict = {"ca": ca}
@@ -256,3 +257,33 @@ def test_loader_rejects_hand_edited_module(tmp_path, monkeypatch):
 def test_unknown_model_lists_names():
     with pytest.raises(icsus.ModelError, match="available models: .*interconnected"):
         icsus.model("nope")
+
+
+def test_shared_subexpressions_are_computed_once_children_first():
+    """The emitter's sharing (emit_casadi.shared_nodes): a subtree reached from two parents is
+    one temporary, defined before its first use, and nothing used once is a temporary."""
+    a, b, c = sp.symbols("a b c", real=True)
+    s = sp.sin(a * b)  # shared by both outputs and inside the shared sum
+    w = s + c  # shared
+    exprs = [w**2 + s, sp.cos(w) * a, sp.exp(c)]
+    shared, used, _ = emit_casadi.shared_nodes(exprs)
+    assert shared == [s, w]  # a*b has one parent (s): not shared; children before parents
+    assert used == {a, b, c}
+    code, _ = emit_casadi.emit_function("f", [("v", (a, b, c))], "out", exprs, "sharing")
+    assert code.count("ca.sin(") == 1 and "t0 = ca.sin(" in code and "t1 = " in code
+    ns: dict = {"ca": ca}
+    exec(compile(code, "<emitted>", "exec"), ns)
+    got = np.array(ns["f"]()([0.3, -1.2, 0.7])).ravel()
+    want = [float(e.subs({a: 0.3, b: -1.2, c: 0.7})) for e in exprs]
+    np.testing.assert_allclose(got, want, rtol=1e-14)
+
+
+def test_temporaries_keep_clear_of_argument_names():
+    t0, t1 = sp.symbols("t0 t1", real=True)
+    e = sp.sin(t0 * t1)
+    code, _ = emit_casadi.emit_function("f", [("v", (t0, t1))], "out", [e + e**2], "names")
+    assert "_t0 = ca.sin(" in code
+    ns: dict = {"ca": ca}
+    exec(compile(code, "<emitted>", "exec"), ns)
+    got = float(ns["f"]()([0.4, 0.9]))
+    assert got == pytest.approx(np.sin(0.36) + np.sin(0.36) ** 2, rel=1e-14)

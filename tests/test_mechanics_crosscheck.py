@@ -17,6 +17,7 @@ import pytest
 import sympy as sp
 
 from derivation import mechanics
+from derivation.algebra import Ramp
 from derivation.layouts import LAYOUTS
 from derivation.symbols import S
 from tests import _derived
@@ -135,7 +136,10 @@ def _lin_matrices(layout: str, wheels: str, conservative: bool):
     spec = _derived.spec(layout, "linear", wheels)
     cons = {S.r1: S.l1 * sp.cos(S.alpha1), S.r2: S.l2 * sp.cos(S.alpha2)} if conservative else {}
     args = (lag.coordinates, lag.velocities, lag.accelerations)
-    mf = matrices(force_residual(spec, tyred).subs(cons), *args)
+    # the force route's unilateral tyre Ramp(P) as the Max(0, P) of the Lagrange route, so that
+    # the symbolic differences can cancel
+    force = force_residual(spec, tyred).subs(cons).replace(Ramp, lambda a: sp.Max(0, a))
+    mf = matrices(force, *args)
     ml = matrices(lag.residual, *args)
     return mf, ml
 
@@ -284,7 +288,8 @@ def _check_exact(layout, wheels):
 
     # bilateral tyres in both routes for the comparison (a random state may lift a wheel; the
     # unilateral max(0, P) is tested elsewhere); the other max/min of the elements stay
-    def bilateral(e):
+    def bilateral(e):  # the force route's tyres are Ramp(P), the Lagrange route's Max(0, P)
+        e = e.replace(Ramp, lambda a: a if a.has(S.kt1, S.kt2) else Ramp(a))
         return e.replace(
             sp.Max, lambda *a: a[1] if a[0] == 0 and a[1].has(S.kt1, S.kt2) else sp.Max(*a)
         )

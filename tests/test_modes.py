@@ -129,7 +129,8 @@ def test_interconnected_heave_and_rigid_pitch():
     rigid, heave = res.modes
     assert rigid.kind == "rigid"
     assert rigid.wn_hz == 0.0 and rigid.damping_ratio == 0.0
-    assert rigid.shape == {"y": 0.0, "theta": 1.0}
+    # pure pitch: the heave component is round-off (sport meets the geometry condition to 1e-12)
+    assert rigid.shape["theta"] == 1.0 and abs(rigid.shape["y"]) < 1e-12
     assert rigid.node_m == pytest.approx(0.0, abs=1e-12)  # pure pitch about the CoM
     assert heave.kind == "oscillatory"
     f, zeta = _heave_closed_form(SPORT)
@@ -213,7 +214,7 @@ def test_cli_json_schema(capsys):
         assert isinstance(m["wn_hz"], float) and math.isfinite(m["wn_hz"])
         assert isinstance(m["damping_ratio"], float) and math.isfinite(m["damping_ratio"])
         assert set(m["shape"]) == {"y", "theta"}
-    assert rec["modes"][0]["wn_hz"] == 0.0 and rec["modes"][0]["node_m"] == 0.0
+    assert rec["modes"][0]["wn_hz"] == 0.0 and abs(rec["modes"][0]["node_m"]) < 1e-12
     assert rec["modes"][1]["node_m"] is None
     assert rec["modes"][1]["wn_hz"] == pytest.approx(_heave_closed_form(SPORT)[0])
 
@@ -428,6 +429,7 @@ def test_non_proportional_damping_keeps_the_definitions_apart():
     assert len(hop) == 2
     Kt = -res.A[4:, :4]
     lam = np.sort(np.linalg.eigvals(Kt).real)
+    lam[np.abs(lam) <= 1e-12 * np.abs(lam).max()] = 0.0  # the rigid pitch mode's round-off
     assert sorted(md.undamped_frequency_hz for md in res.modes) == pytest.approx(
         np.sqrt(np.clip(lam, 0, None)) / (2 * math.pi), rel=1e-9, abs=1e-9
     )
