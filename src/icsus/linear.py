@@ -316,13 +316,16 @@ def frf(
     # every frequency in one batched solve: (nf, n, n) systems, (nf, n_in) input directions
     U = np.stack([_input_columns(ss, name, s_all, wheelbase, v) for name in inputs], axis=2)
     M = s_all[:, None, None] * np.eye(n) - ss.A
-    try:
-        X = np.linalg.solve(M, ss.B @ U)
-    except np.linalg.LinAlgError:
-        k = next(k for k in range(f.size) if np.linalg.matrix_rank(M[k]) < n)
+    # a pole at an evaluated frequency: (sI - A) singular to round-off (numpy's SVD rank, as
+    # static_gain decides), not only exactly: a rigid-body mode's zero eigenvalue is a round-off
+    # number in general, and solve would return its reciprocal as a response
+    singular = np.flatnonzero(np.linalg.matrix_rank(M) < n)
+    if singular.size:
+        k = int(singular[0])
         raise IcsusError(
             f"model {ss.model!r} has a pole at {f[k]:g} Hz (a rigid-body mode at 0 Hz): no finite response there"
-        ) from None
+        )
+    X = np.linalg.solve(M, ss.B @ U)
     H = np.ascontiguousarray((C @ X + D @ U).transpose(1, 2, 0))
     unit_in = {n: ("m" if n in ROAD_INPUTS else ss.units.get(n, "-")) for n in inputs}
     units = {(o, n): f"{ss.units.get(o, '-')}/{unit_in[n]}" for o in outputs for n in inputs}
