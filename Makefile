@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 export PYTHONHASHSEED := 0
 export MPLBACKEND := Agg
 
-.PHONY: all venv derive check-derived lint format test test-full test-fast test-deep fuzz demo bench notebooks shell clean
+.PHONY: all venv derive check-derived lint format test test-full test-fast test-deep durations fuzz demo bench notebooks shell clean
 
 all: test
 
@@ -48,9 +48,16 @@ test: $(STAMP) check-derived lint
 test-full: $(STAMP) check-derived lint
 	ICSUS_TEST_FULL=1 $(PY) -m pytest -q -n $(TEST_WORKERS) -m "not deep"
 
-## test-fast: the inner loop (no slow tests, no deep ones)
+## test-fast: the inner loop: no test marked slow or deep, and none measured at a second or more
+## (tests/data/durations.json, written by make durations; tests/_durations.py)
 test-fast: $(STAMP)
 	$(PY) -m pytest -q -n $(TEST_WORKERS) -m "not slow and not deep"
+
+## durations: measure every test of make test (two workers) into tests/data/durations.json
+DURATIONS_XML ?= $(or $(TMPDIR),/tmp)/icsus-durations-$(shell id -u).xml
+durations: $(STAMP) check-derived
+	$(PY) -m pytest -q -n $(TEST_WORKERS) -m "not deep" -p no:cacheprovider --junitxml=$(DURATIONS_XML)
+	$(PY) -m tests._durations $(DURATIONS_XML) tests/data/durations.json
 
 ## test-deep: the symbolic forms of the Lagrange cross-checks (make test checks them at random
 ## points in 50-digit arithmetic) and the exact Lagrangian of every layout (not in CI: make test is)

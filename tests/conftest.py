@@ -96,7 +96,22 @@ def representative(cases: list, keep: int) -> list:
     return [cover[round(i * step)] for i in range(keep)]
 
 
+def mark_measured_slow(items, durations: dict[str, float], slow_s: float) -> list:
+    """Mark ``slow`` every item measured at ``slow_s`` seconds or more (tests/_durations.py);
+    returns the items it marked. An item without a measurement is left as it is."""
+    marked = []
+    for item in items:
+        if durations.get(item.nodeid, 0.0) >= slow_s and item.get_closest_marker("slow") is None:
+            item.add_marker(pytest.mark.slow)
+            marked.append(item)
+    return marked
+
+
+@pytest.hookimpl(tryfirst=True)  # before ``-m`` deselects by the marks
 def pytest_collection_modifyitems(config, items):
+    from tests import _durations
+
+    mark_measured_slow(items, _durations.load(), _durations.SLOW_S)
     if FULL_MATRICES:
         return
     groups: dict[tuple, list] = {}

@@ -41,3 +41,34 @@ def test_a_planted_gap_is_seen():
     cases = _cases(3, 4, 2)
     chosen = representative(cases, keep=4)
     assert _values(chosen[:-1]) != _values(cases)
+
+
+def test_measured_durations_mark_the_slow_ones_and_leave_the_rest():
+    """tests/_durations.py + conftest.mark_measured_slow: a test measured at SLOW_S or more is
+    marked slow (so make test-fast leaves it out), a faster or unmeasured one is not, an already
+    slow one is not marked twice; the JUnit reader names tests by their pytest node ids."""
+    import xml.etree.ElementTree as ET
+
+    from tests import _durations
+    from tests.conftest import mark_measured_slow
+
+    class Item:
+        def __init__(self, nodeid, slow=False):
+            self.nodeid, self.marks = nodeid, (["slow"] if slow else [])
+
+        def get_closest_marker(self, name):
+            return name if name in self.marks else None
+
+        def add_marker(self, mark):
+            self.marks.append(mark.name)
+
+    items = [Item("a.py::t1"), Item("a.py::t2"), Item("a.py::t3"), Item("a.py::t4", slow=True)]
+    measured = {"a.py::t1": 5.0, "a.py::t2": 0.3, "a.py::t4": 9.0}
+    marked = mark_measured_slow(items, measured, 1.0)
+    assert [i.nodeid for i in marked] == ["a.py::t1"]
+    assert [i.marks for i in items] == [["slow"], [], [], ["slow"]]
+    case = ET.fromstring('<testcase classname="tests.test_x" name="test_y[a-b]" time="1.5"/>')
+    assert _durations.node_id(case) == "tests/test_x.py::test_y[a-b]"
+    shipped = _durations.load()
+    assert shipped and all(v >= _durations.KEEP_S for v in shipped.values())
+    assert all(k.startswith("tests/test_") and "::" in k for k in shipped)

@@ -683,7 +683,8 @@ def test_readme_steering_lines_are_what_the_command_prints(capsys, argv, command
     printed = capsys.readouterr().out.splitlines()
     block = _readme_block(command)
     assert block[1:] == printed[1 : len(block)]
-    stated = float(block[0].rsplit("residual ", 1)[1].split()[0])
+    # the README states the residual's order ("...e-15": its digits are round-off)
+    stated = float(block[0].rsplit("residual ", 1)[1].split()[0].replace("...", "1"))
     assert stated < 1e-12 and printed[0].startswith(block[0].rsplit("residual", 1)[0])
 
 
