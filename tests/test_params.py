@@ -370,7 +370,7 @@ def test_sport_every_value_has_a_source():
 
 def test_sport_estimates_say_so():
     # a value that is not from a listed source must be marked as an estimate or derivation
-    known = ("Sharp", "GSX-R", "Cossalter", "thesis", "standard gravity")
+    known = ("Sharp", "GSX-R", "Cossalter", "thesis", "standard gravity", "Fairley & Griffin")
     for name, src in sport_toml()["sources"].items():
         assert src.startswith(("estimate:", "derived:")) or any(k in src for k in known), name
 

@@ -52,7 +52,16 @@ def test_loads_complete_and_every_value_has_a_source(ps):
     # swingarm set has no fork and no monoshock linkage (those are the gsxr1000 set's)
     other = {*STROKE_NAMES, *FORK_NAMES, *MONOSHOCK_NAMES}
     assert set(PARAMETER_SPECS) - other == set(ps) - other
-    known = ("Sharp", "GSX-R", "Cossalter", "thesis", "Evangelou", "Byrnes", "standard gravity")
+    known = (
+        "Sharp",
+        "GSX-R",
+        "Cossalter",
+        "thesis",
+        "Evangelou",
+        "Byrnes",
+        "standard gravity",
+        "Fairley & Griffin",
+    )
     for name, src in sources.items():
         assert ps.sources[name] == src, name
         assert src.startswith(("estimate:", "derived:", "as sport:")) or any(

@@ -43,7 +43,15 @@ def test_loads_complete_and_every_value_has_a_source(ps):
     other = {*STROKE_NAMES, *FORK_NAMES, *MONOSHOCK_NAMES}
     assert set(PARAMETER_SPECS) - other == set(ps) - other
     assert set(ps.formulas) == set(derived)
-    known = ("Sharp", "Cossalter", "thesis", "Evangelou", "Byrnes", "standard gravity")
+    known = (
+        "Sharp",
+        "Cossalter",
+        "thesis",
+        "Evangelou",
+        "Byrnes",
+        "standard gravity",
+        "Fairley & Griffin",
+    )
     for name, src in sources.items():
         assert ps.sources[name] == src, name
         assert src.startswith(("estimate:", "derived:")) or any(k in src for k in known), name
