@@ -125,7 +125,7 @@ class Ramp(sp.Function):
         return rf"\max\left(0, {printer._print(self.args[0])}\right)"
 
     def as_max(self) -> sp.Expr:
-        return sp.Max(0, self.args[0])
+        return self.rewrite(sp.Max)
 
     def _eval_is_extended_real(self):
         return self.args[0].is_extended_real

@@ -139,13 +139,13 @@ LINKAGE = Linkage(
 
 
 @functools.cache
-def closed_form(order: int) -> sp.Expr:
+def _closed_form(order: int) -> sp.Expr:
     """The ``order``-th derivative of the unit length in :data:`PSI` (closed form)."""
     if order == 0:
         return LINKAGE.closure(PSI)["unit_length"]
     # one derivative of the previous order: sympy's n-th derivative in one call runs
     # factor_terms(signsimp(.)) on the whole closed form (seconds a call)
-    return sp.diff(closed_form(order - 1), PSI)
+    return sp.diff(_closed_form(order - 1), PSI)
 
 
 class UnitLength(Deferred):
@@ -163,7 +163,7 @@ class UnitLength(Deferred):
     def expanded(self) -> sp.Expr:
         n, psi, *points = self.args
         values = dict(zip(LINKAGE.parameters, points, strict=True))
-        return closed_form(int(n)).xreplace({PSI: psi, **values})
+        return _closed_form(int(n)).xreplace({PSI: psi, **values})
 
 
 def unit_length(psi: sp.Expr, order: int = 0) -> sp.Expr:
@@ -283,7 +283,7 @@ def curves() -> tuple[tuple[sp.Symbol, ...], tuple[sp.Expr, ...]]:
     u = lu.xreplace({PSI: 0}) - lu
     q = S.l2 * (sp.sin(S.alpha2) - sp.sin(S.alpha2 + PSI))
     u1, q1 = sp.diff(u, PSI), sp.diff(q, PSI)
-    u2, q2 = sp.diff(u1, PSI), sp.diff(q1, PSI)  # (not diff(., PSI, 2): see closed_form)
+    u2, q2 = sp.diff(u1, PSI), sp.diff(q1, PSI)  # (not diff(., PSI, 2): see _closed_form)
     mr = u1 / q1
     slope = (u2 * q1 - u1 * q2) / q1**3
     rate = S.ms_k * mr**2 + (f0 + S.ms_k * u) * slope

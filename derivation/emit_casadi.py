@@ -65,21 +65,12 @@ _REL = {
 class CasadiPrinter:
     """Prints a sympy expression as CasADi Python code; symbols map to given names."""
 
-    def __init__(self, names: dict[sp.Symbol, str], temps: dict[sp.Basic, str] | None = None):
+    def __init__(self, names: dict[sp.Symbol, str]):
         self.names = names
-        self.temps = {} if temps is None else temps  # shared nodes already computed, by name
+        self.temps: dict[sp.Basic, str] = {}  # shared nodes already computed, by name
 
     def __call__(self, expr: sp.Basic) -> str:
         return self.print(sp.sympify(expr))
-
-    def define(self, e: sp.Basic) -> str:
-        """The code of node ``e`` itself (its arguments by their temporaries where they have one)."""
-        name = self.temps.pop(e, None)
-        try:
-            return self.print(e)
-        finally:
-            if name is not None:
-                self.temps[e] = name
 
     def print(self, e: sp.Basic) -> str:  # noqa: C901 - one dispatch table, kept flat
         name = self.temps.get(e)
@@ -304,7 +295,7 @@ def emit_function(
     while any(s.name.startswith(prefix) and s.name[len(prefix) :].isdigit() for s in used):
         prefix = "_" + prefix
     for i, node in enumerate(shared):
-        body.append(f"    {prefix}{i} = {printer.define(node)}")
+        body.append(f"    {prefix}{i} = {printer(node)}")  # before it is a temporary
         printer.temps[node] = f"{prefix}{i}"
     outs = ", ".join(printer(r) for r in exprs)
     argnames = ", ".join(a for a, _ in args)
