@@ -318,9 +318,14 @@ def frf(
     M = s_all[:, None, None] * np.eye(n) - ss.A
     # a pole at an evaluated frequency: (sI - A) singular to round-off (numpy's SVD rank, as
     # static_gain decides), not only exactly: a rigid-body mode's zero eigenvalue is a round-off
-    # number in general, and solve would return its reciprocal as a response
-    singular = np.flatnonzero(np.linalg.matrix_rank(M) < n)
-    if singular.size:
+    # number in general, and solve would return its reciprocal as a response. The rank is taken
+    # only where an eigenvalue of A lies near s (an SVD at every frequency was four times the
+    # cost of the response itself)
+    lam = np.linalg.eigvals(ss.A)
+    scale = max(1.0, float(np.abs(lam).max(initial=0.0)), float(np.abs(s_all).max(initial=0.0)))
+    near = np.abs(s_all[:, None] - lam[None, :]).min(axis=1, initial=np.inf) <= 1e-6 * scale
+    singular = [k for k in np.flatnonzero(near) if np.linalg.matrix_rank(M[k]) < n]
+    if singular:
         k = int(singular[0])
         raise IcsusError(
             f"model {ss.model!r} has a pole at {f[k]:g} Hz (a rigid-body mode at 0 Hz): no finite response there"
