@@ -253,6 +253,25 @@ def _input_columns(
     return col
 
 
+def _refuse_poles(ss, f: np.ndarray, s_all: np.ndarray, M: np.ndarray) -> None:
+    """Raise when ``sI - A`` (``M``, one per frequency) is singular at an evaluated frequency.
+
+    Singular to round-off (numpy's SVD rank, as ``static_gain`` decides), not only exactly: a
+    rigid-body mode's zero eigenvalue is a round-off number in general, and a solve would return
+    its reciprocal as a response. The rank is taken only where an eigenvalue of A lies near s (an
+    SVD at every frequency was four times the cost of the response itself)."""
+    n = ss.A.shape[0]
+    lam = np.linalg.eigvals(ss.A)
+    scale = max(1.0, float(np.abs(lam).max(initial=0.0)), float(np.abs(s_all).max(initial=0.0)))
+    near = np.abs(s_all[:, None] - lam[None, :]).min(axis=1, initial=np.inf) <= 1e-6 * scale
+    singular = [k for k in np.flatnonzero(near) if np.linalg.matrix_rank(M[k]) < n]
+    if singular:
+        k = int(singular[0])
+        raise IcsusError(
+            f"model {ss.model!r} has a pole at {f[k]:g} Hz (a rigid-body mode at 0 Hz): no finite response there"
+        )
+
+
 def frf(
     model: Model | str | StateSpace,
     params: Mapping[str, float] | None,
@@ -316,20 +335,7 @@ def frf(
     # every frequency in one batched solve: (nf, n, n) systems, (nf, n_in) input directions
     U = np.stack([_input_columns(ss, name, s_all, wheelbase, v) for name in inputs], axis=2)
     M = s_all[:, None, None] * np.eye(n) - ss.A
-    # a pole at an evaluated frequency: (sI - A) singular to round-off (numpy's SVD rank, as
-    # static_gain decides), not only exactly: a rigid-body mode's zero eigenvalue is a round-off
-    # number in general, and solve would return its reciprocal as a response. The rank is taken
-    # only where an eigenvalue of A lies near s (an SVD at every frequency was four times the
-    # cost of the response itself)
-    lam = np.linalg.eigvals(ss.A)
-    scale = max(1.0, float(np.abs(lam).max(initial=0.0)), float(np.abs(s_all).max(initial=0.0)))
-    near = np.abs(s_all[:, None] - lam[None, :]).min(axis=1, initial=np.inf) <= 1e-6 * scale
-    singular = [k for k in np.flatnonzero(near) if np.linalg.matrix_rank(M[k]) < n]
-    if singular:
-        k = int(singular[0])
-        raise IcsusError(
-            f"model {ss.model!r} has a pole at {f[k]:g} Hz (a rigid-body mode at 0 Hz): no finite response there"
-        )
+    _refuse_poles(ss, f, s_all, M)
     X = np.linalg.solve(M, ss.B @ U)
     H = np.ascontiguousarray((C @ X + D @ U).transpose(1, 2, 0))
     unit_in = {n: ("m" if n in ROAD_INPUTS else ss.units.get(n, "-")) for n in inputs}
