@@ -15,12 +15,20 @@ parameter set, by the usual embedded-error controller at a tenth of the toleranc
 to the grid: a step covers 1, 2, 3, 4, 6, 8, 12, ... sample intervals, or one interval split
 into a power-of-two number of substeps, and never crosses an input breakpoint (the end of a
 ramp); the longest step keeps variants up to about 1.5 times as stiff as the base inside DOPRI5's
-stability region. Every variant then runs that schedule and reports its own largest local error
+stability region. When the base set itself cannot meet the tolerance in some interval, even in
+64 substeps (a stop or damper kink too sharp for explicit steps at this tolerance), the route
+does not run at all and every variant goes to CVODES. Otherwise every variant runs that
+schedule and reports its own largest local error
 estimate; a variant whose estimate exceeds the tolerance runs again with every step halved, up
-to three times, and if it still fails it is not accepted (the caller integrates it with
-CVODES). Because the schedule depends only on the base set and every variant is computed by
-itself, a variant's result does not depend on which other variants share its batch:
-results are the same bits whatever the chunking (``tests/test_compiled_sweep.py``).
+to three times, while halving can still pay: a halving divides a smooth step's estimate by
+about 2**5 = 32, so a variant runs again only when its estimate is at most 32. A larger one
+comes from a kink inside a step (an asymmetric damper switching between compression and
+rebound, a stop's contact, at times that differ between variants), which a halving divides by
+only 2-4 for twice the work; such a variant is not accepted at once, and one that still fails
+after three halvings is not accepted either (the caller integrates them with CVODES). Because the schedule depends only on the base set and every variant is
+computed and judged by itself, a variant's result does not depend on which other variants
+share its batch: results are the same bits whatever the chunking
+(``tests/test_compiled_sweep.py``).
 """
 
 from __future__ import annotations
@@ -76,6 +84,9 @@ _STABLE = 2.0
 _MAX_SUB = 64  # most substeps in one interval
 _BLOCK = 32  # variants per mapped call (CasADi's map set-up grows faster than its size)
 _LEVELS = 4  # the schedule, then halved steps up to three times, before CVODES takes over
+#: A variant runs again with halved steps only when its error estimate is at most this (what a
+#: halving divides a smooth step's estimate by, 2**5)
+_HALVING_GAIN = 32.0
 _WARNED: list[bool] = []
 
 
@@ -197,6 +208,14 @@ def schedule(
     ``m > 1``: one step over ``m`` sample intervals; ``m == 1``: one interval in ``n`` substeps
     (``n == 1``: one step over one interval).
     """
+    return _design(model, man, p_base, a_base, tol)[0]
+
+
+def _design(
+    model: Model, man: Maneuver, p_base: np.ndarray, a_base: np.ndarray, tol: float
+) -> tuple[tuple[tuple[int, int], ...], bool]:
+    """``(schedule, met)``: the schedule, and whether every step of it met the design tolerance
+    on the base variant (False when an interval needed more than :data:`_MAX_SUB` substeps)."""
     iu = tuple(model.input_names.index(s) for s in man.inputs)
     x = start_state(model, np.asarray(p_base, dtype=float))[0]
     u0 = np.zeros(model.nu)
@@ -212,6 +231,7 @@ def schedule(
     steps: list[tuple[int, int]] = []
     k, h_opt = 0, man.dt
     design = _SAFETY * tol
+    met = True
     while k < nint:
         nxt = next(b for b in bps if b > k)
         if h_opt >= man.dt:
@@ -224,12 +244,13 @@ def schedule(
         e = float(e)
         h = man.dt * m if m > 1 else man.dt / n
         if e <= 1.0 or (m == 1 and n == _MAX_SUB):
+            met &= e <= 1.0 / _SAFETY  # the base meets tol itself, if not with the margin
             steps.append((m, n))
             x, k1, k = np.array(xn).ravel(), np.array(kn).ravel(), k + m
             h_opt = h * min(4.0, max(0.2, 0.9 * max(e, 1e-12) ** -0.2))
         else:
             h_opt = h * max(0.2, 0.9 * e**-0.2)
-    return tuple(steps)
+    return tuple(steps), met
 
 
 def _round_steps(m: float) -> int:
@@ -323,16 +344,16 @@ def _mapped(f: ca.Function, n: int, workers: int) -> ca.Function:
     return _MAPPED[key][0]
 
 
-_SCHEDULES: dict[tuple, tuple[tuple[int, int], ...]] = {}
+_SCHEDULES: dict[tuple, tuple[tuple[tuple[int, int], ...], bool]] = {}
 
 
 def _schedule_cached(model: Model, man: Maneuver, p: np.ndarray, a: np.ndarray, tol: float):
-    """:func:`schedule`, computed once per model, manoeuvre, base values and tolerance."""
+    """:func:`_design`, computed once per model, manoeuvre, base values and tolerance."""
     key = (model, man.key(), p.tobytes(), a.tobytes(), float(tol))
     if key not in _SCHEDULES:
         if len(_SCHEDULES) > 32:
             _SCHEDULES.clear()
-        _SCHEDULES[key] = schedule(model, man, p, a, tol)
+        _SCHEDULES[key] = _design(model, man, p, a, tol)
     return _SCHEDULES[key]
 
 
@@ -369,8 +390,9 @@ def batch_signals(
     (S, ok) : (ndarray (n_variants, len(SIGNALS), n_samples), ndarray of bool) or None
         The :data:`icsus.metrics.SIGNALS` on the grid (NaN in the rows ``metrics`` do not
         read); ``ok`` is False for a variant whose local
-        error estimate exceeded ``tol`` even with the steps halved three times (its signals
-        must be computed by another route).
+        error estimate exceeded ``tol`` and halving the steps could not pay (the module
+        docstring), or even with the steps halved three times (its signals must be computed by
+        another route).
 
     Raises
     ------
@@ -381,11 +403,14 @@ def batch_signals(
         return None
     rows = tuple(sorted({SIGNALS.index(METRICS[m][0]) for m in metrics}))
     pb, ab = np.asarray(p_base, float), np.asarray(a_base, float)
-    steps = _schedule_cached(model, man, pb, ab, tol)
+    steps, met = _schedule_cached(model, man, pb, ab, tol)
+    if not met:  # the base set itself cannot meet tol on any schedule: every variant to CVODES
+        shape = (P.shape[1], len(SIGNALS), man.n_samples)
+        return np.full(shape, np.nan), np.zeros(P.shape[1], dtype=bool)
     f = _compiled(model, man, rows, steps)
     S, err = _call(f, [P, Amag, X0], tol, man, len(SIGNALS), workers)
     ok = err <= 1.0
-    todo = np.flatnonzero(~ok)
+    todo = np.flatnonzero(_retry(err))
     for level in range(1, _LEVELS):  # variants the schedule does not satisfy: twice the steps
         if not todo.size:
             break
@@ -393,8 +418,14 @@ def batch_signals(
         args = [P[:, todo], Amag[:, todo], X0[:, todo]]
         S[todo], err = _call(f, args, tol, man, len(SIGNALS), workers)
         ok[todo] = err <= 1.0
-        todo = todo[err > 1.0]
+        todo = todo[_retry(err)]
     return S.transpose(0, 2, 1), ok  # a view (n, SIGNALS, n_samples): no copy
+
+
+def _retry(err: np.ndarray) -> np.ndarray:
+    """Which variants run again with halved steps: each by its own estimate, above the tolerance
+    (``err > 1``) but at most :data:`_HALVING_GAIN`."""
+    return (err > 1.0) & (err <= _HALVING_GAIN)
 
 
 def _call(f: ca.Function, args, tol: float, man: Maneuver, nrows: int, workers: int):
