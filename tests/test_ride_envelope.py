@@ -172,22 +172,32 @@ def test_crest_factor_running_rms_and_mtvv_closed_forms():
 
 
 def _harmonic_series(
-    ps, m, seed, t, quantities, *, duration, v=20.0, band=(0.5, 80.0), dx=0.025, cls="C"
+    ps, m, seeds, t, quantities, *, duration, v=20.0, band=(0.5, 80.0), dx=0.025, cls="C"
 ):
-    """The exact steady response to the road ``ride_time`` builds for ``seed``: its harmonics
-    through the frequency response, summed in closed form (no integrator, no spline)."""
+    """The exact steady response to the road ``ride_time`` builds for each of ``seeds``: its
+    harmonics through the frequency response, summed in closed form (no integrator, no spline).
+
+    Returns ``(series, expected)``: ``series[k]`` has one column per seed; ``expected[k]`` is the
+    phase average of the mean square's root (the same for every seed: the amplitudes are).
+    The seeds share the frequency grid, so the response and the phasors at ``t`` are computed
+    once and the seeds' sums are one matrix product.
+    """
     from icsus import ride as R
 
     ss = linearize(m, ps)
     wb = ps["L1"] + ps["L2"]
     pad = max(road.patch_lengths(ps))
-    n, a, phi = road.iso8608_harmonics(
-        cls, v * duration + wb + 1.0 + pad, dx, seed=seed, n_min=band[0] / v, n_max=band[1] / v
-    )
+    length = v * duration + wb + 1.0 + pad
+    harmonics = [
+        road.iso8608_harmonics(cls, length, dx, seed=s, n_min=band[0] / v, n_max=band[1] / v)
+        for s in seeds
+    ]
+    n, a = harmonics[0][:2]
+    assert all(np.array_equal(h[0], n) and np.array_equal(h[1], a) for h in harmonics)
     q = R._quantities(road_response(ss, ps, n * v, v), ps, R._static_loads(ss))
     e = np.exp(1j * (2 * np.pi * np.outer(t, n * v) + 2 * np.pi * n * (pad / 2 + wb)))
-    c = a * np.exp(1j * phi)
-    series = {k: np.real(e @ (c * q[k])) for k in quantities}
+    c = a[:, None] * np.exp(1j * np.stack([h[2] for h in harmonics], axis=1))
+    series = {k: np.real(e @ (c * q[k][:, None])) for k in quantities}
     expected = {k: math.sqrt(float(np.sum(np.abs(q[k]) ** 2 * a**2 / 2))) for k in quantities}
     return series, expected
 
@@ -218,7 +228,8 @@ def test_time_method_is_the_exact_harmonic_response_and_unbiased():
     assert min(res["R1"].min(), res["R2"].min()) > 0.0  # both wheels loaded throughout
     keep = res.t >= discard - 1e-9
     t = res.t[keep]
-    series, expected = _harmonic_series(ps, m, 3, t, _PLAIN, duration=duration, cls="B")
+    series, expected = _harmonic_series(ps, m, [3], t, _PLAIN, duration=duration, cls="B")
+    series = {k: v[:, 0] for k, v in series.items()}
     sim = {
         "cg_accel": res["yddot"][keep],
         "travel1": res["Dh1"][keep],
@@ -231,11 +242,8 @@ def test_time_method_is_the_exact_harmonic_response_and_unbiased():
     for k in _PLAIN:
         assert expected[k] == pytest.approx(spec.rms[k], rel=1e-4), k
     # the seed scatter: 120 seeds of the exact response, mean against the spectral figure
-    rms = {k: [] for k in _PLAIN}
-    for seed in range(120):
-        s, _ = _harmonic_series(ps, m, seed, t[::4], _PLAIN, duration=duration, cls="B")
-        for k in _PLAIN:
-            rms[k].append(math.sqrt(np.mean(s[k] ** 2)))
+    s, _ = _harmonic_series(ps, m, range(120), t[::4], _PLAIN, duration=duration, cls="B")
+    rms = {k: np.sqrt(np.mean(s[k] ** 2, axis=0)) for k in _PLAIN}
     for k in _PLAIN:
         x = np.array(rms[k])
         se = x.std(ddof=1) / math.sqrt(x.size)
