@@ -72,7 +72,7 @@ fuzz: $(STAMP)
 
 ## demo: the main job
 demo: $(STAMP)
-	$(PY) -m icsus.demo
+	$(PY) -m icsus.report.demo
 	@echo ""
 	@echo "icsus is installed in $(VENV)/. To run it:"
 	@echo "  $(VENV)/bin/icsus --help           (from this folder)"
@@ -85,7 +85,7 @@ shell: $(STAMP)
 	@VIRTUAL_ENV="$(CURDIR)/$(VENV)" PATH="$(CURDIR)/$(VENV)/bin:$$PATH" $${SHELL:-/bin/sh} -i
 
 bench: $(STAMP)
-	$(PY) -m icsus.bench
+	$(PY) -m icsus.analysis.bench
 
 ## notebooks: execute every notebook into out/notebooks/*.ipynb with its outputs; the .py sources
 ## are only read (make notebooks PARAMS=my_bike.toml runs them on your set)

@@ -10,7 +10,7 @@ compression; the GSX-R1000's rear unit is quoted at 9600/13700 N*s/m bump/reboun
 is the thesis's linear damper ``c v`` (the numeric side's default when a set gives no rebound
 coefficient). The law is continuous with a kink at ``v = 0``: a linearization at rest has to
 pick a branch. Written as a ``Piecewise`` whose ``v >= 0`` side holds ``v = 0``, its derivative
-there is the compression coefficient (``icsus.linear`` states the branch and can take the
+there is the compression coefficient (``icsus.analysis.linear`` states the branch and can take the
 rebound one instead); the force route and the Lagrange route see the same law.
 """
 
@@ -39,7 +39,7 @@ class AsymmetricDamper(Element):
     def damper_force(self, v: sp.Expr) -> sp.Expr:
         # the branch form: at v = 0 its derivative is the compression coefficient (CasADi's
         # if_else takes the v >= 0 side), so every linearization at rest is on the compression
-        # branch, as icsus.linear states; max/min would give the mean of the two
+        # branch, as icsus.analysis.linear states; max/min would give the mean of the two
         return sp.Piecewise((self.damping * v, v >= 0), (self.rebound * v, True))
 
     def dissipation(self, v: sp.Expr) -> sp.Expr:

@@ -707,7 +707,7 @@ def steering_module(spec: steering.SteeringSpec, versions: dict[str, str]) -> st
 
 
 def monoshock_module(versions: dict[str, str]) -> str:
-    """The rear monoshock linkage's curves over the swingarm rotation (icsus.monoshock)."""
+    """The rear monoshock linkage's curves over the swingarm rotation (icsus.engine.monoshock)."""
     from . import elements_monoshock as ms
 
     params, exprs = ms.curves()

@@ -40,15 +40,15 @@ import numpy as np
 import pandas as pd
 from IPython.display import Image, display
 
-from icsus import linear, thesis_figures
-from icsus.checkup import solve_balance
+from icsus.analysis import linear, thesis_figures
+from icsus.analysis.checkup import solve_balance
+from icsus.engine.model import model
+from icsus.engine.simulate import simulate
+from icsus.engine.statics import equilibrium
 from icsus.errors import EquilibriumError
-from icsus.maneuvers import maneuver
-from icsus.model import model
+from icsus.inputs.maneuvers import maneuver
 from icsus.params import builtin_names, load_params
-from icsus.report import plotting
-from icsus.simulate import simulate
-from icsus.statics import equilibrium
+from icsus.plot import plotting
 
 # figures go to out/ next to this notebook: Jupyter, jupytext --execute and nbclient run it with
 # its own folder as the working directory (never the filesystem root). ICSUS_NOTEBOOK_OUT, when
@@ -198,7 +198,7 @@ shows("the heave has settled by 10 s (moves < 1e-6 m to 20 s)", abs(dy) < 1e-6)
 # %% [markdown]
 # ## What §5 says about Figs 4.2-4.5, against every reading of the equations
 #
-# The thesis describes its figures in words. `icsus.thesis_figures` tests each sentence against
+# The thesis describes its figures in words. `icsus.analysis.thesis_figures` tests each sentence against
 # the equations as printed, two sign readings, both together, and the corrected derivation.
 
 # %%

@@ -15,11 +15,11 @@
 # built-in `sport` set):
 #
 # 1. **local** — elasticities ∂ln f/∂ln p of the modal frequencies (exact eigenvalue derivatives
-#    with CasADi AD, `icsus.modes.mode_sensitivities`) and of a braking response metric (AD through
-#    CVODES, `icsus.sensitivity`);
-# 2. **sweeps** — a full-factorial grid evaluated in batch (`icsus.sweep`, exact discretization of
+#    with CasADi AD, `icsus.analysis.modes.mode_sensitivities`) and of a braking response metric (AD through
+#    CVODES, `icsus.analysis.sensitivity`);
+# 2. **sweeps** — a full-factorial grid evaluated in batch (`icsus.analysis.sweep`, exact discretization of
 #    the linear models), as an xarray Dataset;
-# 3. **global** — Sobol indices over parameter ranges (`icsus.gsa`, SALib).
+# 3. **global** — Sobol indices over parameter ranges (`icsus.analysis.gsa`, SALib).
 #
 # The conclusions are printed from the numbers; each check is printed as what this run shows.
 # The interconnected layout stands level only if d1 L1/r1 = d2 L2/r2: on a set that breaks it the
@@ -37,11 +37,12 @@ import pandas as pd
 from IPython.display import Image, display
 
 import icsus
-from icsus import gsa, modes, sensitivity, sweep
-from icsus.checkup import solve_balance
+from icsus.analysis import gsa, modes, sensitivity, sweep
+from icsus.analysis.checkup import solve_balance
 from icsus.errors import EquilibriumError
 from icsus.params import builtin_names, load_params
-from icsus.report import figures, plotting
+from icsus.plot import plotting
+from icsus.report import figures
 
 # figures go to out/ next to this notebook: Jupyter, jupytext --execute and nbclient run it with
 # its own folder as the working directory (never the filesystem root). ICSUS_NOTEBOOK_OUT, when

@@ -14,7 +14,7 @@
 # The three layouts on the same motorcycle (the set `PARAMS` names; default the built-in `sport`
 # set) under the three things a suspension has to
 # handle: traction (the thesis's step), hard braking, and the road (a bump and an ISO 8608
-# class C random road, with ISO 2631-1 Wk-weighted comfort from `icsus.comfort`). Measured:
+# class C random road, with ISO 2631-1 Wk-weighted comfort from `icsus.inputs.comfort`). Measured:
 # pitch, load transfer, wheel lift (a wheel load reaching zero) and comfort. The conclusions are
 # printed from the numbers; each check is printed as what this run shows. The interconnected
 # layout stands level only if d1 L1/r1 = d2 L2/r2: on a set that breaks it, it gets the d2 that
@@ -32,15 +32,16 @@ import numpy as np
 import pandas as pd
 from IPython.display import Image, display
 
-from icsus import comfort, modes
-from icsus.checkup import solve_balance
+from icsus.analysis import modes
+from icsus.analysis.checkup import solve_balance
+from icsus.engine.model import model
+from icsus.engine.simulate import simulate
+from icsus.engine.statics import equilibrium
 from icsus.errors import EquilibriumError
-from icsus.maneuvers import maneuver
-from icsus.model import model
+from icsus.inputs import comfort
+from icsus.inputs.maneuvers import maneuver
 from icsus.params import builtin_names, load_params
 from icsus.report import figures
-from icsus.simulate import simulate
-from icsus.statics import equilibrium
 
 # figures go to out/ next to this notebook: Jupyter, jupytext --execute and nbclient run it with
 # its own folder as the working directory (never the filesystem root). ICSUS_NOTEBOOK_OUT, when

@@ -16,7 +16,7 @@
 # about a kingpin inside the wheel, hub-centre style (Bimota Tesi, Vyrus; Figs 5.1-5.2). It gives a
 # sketch and no dimensions. `derivation/steering.py` derives the linkage in stages (geometry,
 # loop closure, solution, linearization) for the thesis's four rods and for layouts that can move;
-# `generated/steering__*.py` holds the emitted CasADi functions; `icsus.steering` solves the loop
+# `generated/steering__*.py` holds the emitted CasADi functions; `icsus.analysis.steering` solves the loop
 # by Newton over the travel and the steer range (the wheel's lock each side, 23 deg as on the
 # Bimota Tesi 3D). The questions: can the thesis's linkage move at all, what does a mobile one
 # with constant rake and trail do, and what does curing its bump steer cost? Every number below
@@ -33,7 +33,7 @@ from pathlib import Path
 import pandas as pd
 from IPython.display import Image, display
 
-from icsus import steering as st
+from icsus.analysis import steering as st
 from icsus.errors import ParameterError
 
 # figures go to out/ next to this notebook (its working directory when Jupyter, jupytext

@@ -75,7 +75,7 @@ print(
 # refuses the set in one line, keeping the last good result on the page.
 
 # %%
-from icsus.checkup import solve_balance
+from icsus.analysis.checkup import solve_balance
 from icsus.errors import EquilibriumError
 
 try:

@@ -39,4 +39,4 @@ def test_public_callables_have_numpy_docstrings():
 
 
 def test_modal_analysis_is_the_modes_function():
-    assert icsus.modal_analysis is icsus.modes.modes
+    assert icsus.modal_analysis is icsus.analysis.modes.modes

@@ -1,7 +1,7 @@
 """The package's architecture as a test: layers, import direction, private names, function size.
 
 The layer map below is the one place the architecture is written down (ARCHITECTURE.md explains
-it): every module of ``src/icsus`` has a layer and the subpackage it belongs in. A module may
+it): every module of ``src/icsus`` has a layer and the subpackage it lives in. A module may
 import modules of its own layer or of lower layers only; ``generated/`` (``icsus_generated``) is
 read by the model layer and the documented exceptions; nothing imports sympy or ``derivation``
 at run time except where documented here; no module imports another module's private
@@ -24,9 +24,8 @@ PACKAGE = "icsus"
 #: Layers from the bottom: a module imports its own layer and the ones before it.
 LAYERS = ("core", "inputs", "plot", "engine", "analysis", "interface")
 
-#: module -> (layer, target subpackage of the layout change; "" stays at the package root).
-#: The layout change moves each module to its subpackage after the parallel changes merge
-#: (ARCHITECTURE.md); until then the layer is enforced on the flat modules.
+#: module (dotted path inside the package) -> (layer, subpackage it lives in; "" for the package
+#: root). A subpackage's own entry covers the modules in it that have none (``cli.sweep``).
 LAYER_MAP: dict[str, tuple[str, str]] = {
     # core: errors, limits and the output layer every other layer writes through
     "errors": ("core", ""),
@@ -34,68 +33,82 @@ LAYER_MAP: dict[str, tuple[str, str]] = {
     "limits": ("core", ""),
     "quantity": ("core", ""),
     "extras": ("core", ""),
-    "io": ("core", "io"),
+    "io": ("core", "io"),  # the package io/ is the output layer itself (io/__init__.py)
     # inputs: what a run is asked (parameters, manoeuvres, road, the metrics it reports)
-    "params": ("inputs", "params"),
-    "formula": ("inputs", "params"),  # derived values as formulas ([derived]), an ast whitelist
-    "road": ("inputs", "inputs"),
-    "maneuvers": ("inputs", "inputs"),
-    "metrics": ("inputs", "inputs"),
-    "comfort": ("inputs", "inputs"),
-    "formats": ("inputs", "io"),
+    "params": ("inputs", "params"),  # the parameter sets (params/__init__.py)
+    "inputs": ("inputs", "inputs"),
+    "params.formula": (
+        "inputs",
+        "params",
+    ),  # derived values as formulas ([derived]), an ast whitelist
+    "inputs.road": ("inputs", "inputs"),
+    "inputs.maneuvers": ("inputs", "inputs"),
+    "inputs.metrics": ("inputs", "inputs"),
+    "inputs.comfort": ("inputs", "inputs"),
+    "io.formats": ("inputs", "io"),
     # plot: figure style and saving (the figures of the core move here with the layout change)
-    "report.plotting": ("plot", "plot"),
-    "report.sideview": ("plot", "plot"),
+    "plot": ("plot", "plot"),
+    "plot.plotting": ("plot", "plot"),
+    "plot.sideview": ("plot", "plot"),
     # engine: the generated models and the one trajectory builder
-    "model": ("engine", "engine"),
-    "numeric": ("engine", "engine"),
-    "statics": ("engine", "engine"),
-    "trajectory": ("engine", "engine"),
-    "simulate": ("engine", "engine"),
-    "compiled": ("engine", "engine"),
-    "compiled_sweep": ("engine", "engine"),
-    "verification": ("engine", "engine"),
+    "engine": ("engine", "engine"),
+    "engine.model": ("engine", "engine"),
+    "engine.numeric": ("engine", "engine"),
+    "engine.statics": ("engine", "engine"),
+    "engine.trajectory": ("engine", "engine"),
+    "engine.simulate": ("engine", "engine"),
+    "engine.compiled": ("engine", "engine"),
+    "engine.compiled_sweep": ("engine", "engine"),
+    "engine.verification": ("engine", "engine"),
     # the one definition of the validity warnings and the bounded suspension's run figures:
     # every run reports them (simulate), so they sit with the engine, below the analyses
-    "validity": ("engine", "engine"),
-    "bounded": ("engine", "engine"),
-    "monoshock": ("engine", "engine"),  # the rear linkage's curves and checks (numeric calls it)
+    "engine.validity": ("engine", "engine"),
+    "engine.bounded": ("engine", "engine"),
+    "engine.monoshock": (
+        "engine",
+        "engine",
+    ),  # the rear linkage's curves and checks (numeric calls it)
     # analysis: one module per analysis
-    "linear": ("analysis", "analysis"),
-    "modes": ("analysis", "analysis"),
-    "sensitivity": ("analysis", "analysis"),
-    "sweep": ("analysis", "analysis"),
-    "optimize": ("analysis", "analysis"),
-    "gsa": ("analysis", "analysis"),
-    "distributed": ("analysis", "analysis"),
-    "ride": ("analysis", "analysis"),
-    "verdict": ("analysis", "analysis"),  # the layouts of one set compared (compare, report)
-    "steering": ("analysis", "analysis"),
-    "checkup": ("analysis", "analysis"),
-    "thesis_figures": ("analysis", "analysis"),
-    "bench": ("analysis", "analysis"),
-    "mjcf": ("analysis", "export"),
+    "analysis": ("analysis", "analysis"),
+    "analysis.linear": ("analysis", "analysis"),
+    "analysis.modes": ("analysis", "analysis"),
+    "analysis.sensitivity": ("analysis", "analysis"),
+    "analysis.sweep": ("analysis", "analysis"),
+    "analysis.optimize": ("analysis", "analysis"),
+    "analysis.gsa": ("analysis", "analysis"),
+    "analysis.distributed": ("analysis", "analysis"),
+    "analysis.ride": ("analysis", "analysis"),
+    "analysis.verdict": (
+        "analysis",
+        "analysis",
+    ),  # the layouts of one set compared (compare, report)
+    "analysis.steering": ("analysis", "analysis"),
+    "analysis.checkup": ("analysis", "analysis"),
+    "analysis.thesis_figures": ("analysis", "analysis"),
+    "analysis.bench": ("analysis", "analysis"),
+    "export": ("analysis", "export"),
+    "export.mjcf": ("analysis", "export"),
     "explore": ("analysis", ""),  # the explorer: ipywidgets over the analyses (bench times it)
     # interface: the report, the command line, the package's re-exports
     "": ("interface", ""),
     "__main__": ("interface", ""),
-    "demo": ("interface", "report"),
+    "report.demo": ("interface", "report"),
     "report": ("interface", "report"),
     "cli": ("interface", "cli"),
 }
 
 #: Modules that read the generated package, and why.
 GENERATED_READERS = {
-    "model": "loads the generated models",
+    "engine.model": "loads the generated models",
     "params": "reads the generated parameter table (the one symbol table)",
-    "verification": "reads the generated verification records",
-    "checkup": "reads the chain drive's citation from the generated drive module",
+    "engine.verification": "reads the generated verification records",
+    "analysis.checkup": "reads the chain drive's citation from the generated drive module",
 }
 
 #: Modules that import sympy or the derivation at run time, and why.
 SYMBOLIC_AT_RUN_TIME = {
-    "bench": "the naive route of `make bench` (lambdify of the derived equations) is its baseline",
-    "verification": "`icsus verify --rederive` derives again to compare; optional, imported late",
+    "analysis.bench": "the naive route of `make bench` (lambdify of the derived equations) is its baseline",
+    "engine.verification": "`icsus verify --rederive` derives again to compare; optional, imported late",
 }
 
 #: Functions over :data:`MAX_LINES` lines, and why (a docstring saying why is the other way).
@@ -106,25 +119,25 @@ LONG_FUNCTIONS = {
     "derivation/assemble.py::assemble": "the fork, rider and monoshock options at one merge",
     "derivation/generate.py::verification_markdown": "the fork, rider and monoshock sections",
     "src/icsus/report/ride.py::render": "the seated rider's columns beside the rigid rider's",
-    "src/icsus/params.py::load_params": "owned by a parallel change",
+    "src/icsus/params/__init__.py::load_params": "owned by a parallel change",
     "src/icsus/report/braking.py::render": "owned by a parallel change",
     "src/icsus/report/traction.py::render": "owned by a parallel change",
-    "src/icsus/ride.py::ride_time": "owned by a parallel change",
-    "src/icsus/steering.py::load_geometry": "owned by a parallel change",
-    "src/icsus/steering.py::optimize_bump_steer": "owned by a parallel change",
-    "src/icsus/distributed.py::definition": "owned by a parallel change (store metadata)",
-    "src/icsus/optimize.py::optimize": "owned by a parallel change (optimizer message)",
-    "src/icsus/mjcf.py::mjcf_model": "outside this change's modules: split it at the layout change",
-    "src/icsus/statics.py::equilibrium": "outside this change's modules: split it at the layout change",
+    "src/icsus/analysis/ride.py::ride_time": "owned by a parallel change",
+    "src/icsus/analysis/steering.py::load_geometry": "owned by a parallel change",
+    "src/icsus/analysis/steering.py::optimize_bump_steer": "owned by a parallel change",
+    "src/icsus/analysis/distributed.py::definition": "owned by a parallel change (store metadata)",
+    "src/icsus/analysis/optimize.py::optimize": "owned by a parallel change (optimizer message)",
+    "src/icsus/export/mjcf.py::mjcf_model": "outside this change's modules: split it at the layout change",
+    "src/icsus/engine/statics.py::equilibrium": "outside this change's modules: split it at the layout change",
     "derivation/exact.py::derive": "owned by a parallel change (derivation components)",
     "derivation/mechanics.py::derive": "owned by a parallel change (derivation components)",
     "derivation/verify.py::derived_equations": "owned by a parallel change (derivation components)",
     # merged from the parallel steering and own-bike changes; split them at the layout change
     "src/icsus/cli/steering.py::register": "argparse options of the steering command, one per line",
     "src/icsus/report/steering.py::conclusions": "merged from a parallel change (steering report)",
-    "src/icsus/steering.py::analyse": "merged from a parallel change (steering mobility)",
-    "src/icsus/steering.py::_solve_bump_steer": "merged from a parallel change (IPOPT problem)",
-    "src/icsus/verdict.py::verdict": "merged from a parallel change (the verdict table)",
+    "src/icsus/analysis/steering.py::analyse": "merged from a parallel change (steering mobility)",
+    "src/icsus/analysis/steering.py::_solve_bump_steer": "merged from a parallel change (IPOPT problem)",
+    "src/icsus/analysis/verdict.py::verdict": "merged from a parallel change (the verdict table)",
     "derivation/steering.py::geometry": "merged from a parallel change (five linkage layouts)",
     "tests/test_steering.py::_independent": "the independent scipy loop, kept in one piece to read",
     # merged with the bounded suspension (validity warnings and the linearized branch added)

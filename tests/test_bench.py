@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import os
 
-from icsus import bench
+from icsus.analysis import bench
 
 
 def test_the_child_environment_drops_both_blas_settings_and_nothing_else():

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from icsus import params as P
-from icsus.maneuvers import maneuver
-from icsus.model import model
-from icsus.simulate import simulate
+from icsus.engine.model import model
+from icsus.engine.simulate import simulate
+from icsus.inputs.maneuvers import maneuver
 from tests._halfcar import HalfCar
 
 DURATION = 1.5
@@ -289,7 +289,7 @@ def test_static_deflection_on_the_top_out_stop_under_a_known_load():
     R1 - R1_static = k_w q1 + F_stop1(q1), with F_stop1 = -ktop1 (-q1 - droop1)**n."""
     from scipy.optimize import brentq
 
-    from icsus.statics import equilibrium
+    from icsus.engine.statics import equilibrium
 
     ps = P.builtin("sport").with_values(Ft2=2500.0)
     m = model("conventional")
@@ -394,7 +394,7 @@ def test_readme_answer_rows_are_what_the_code_computes():
     """The README's bounded-suspension table: the sport hybrid row recomputed."""
     from pathlib import Path
 
-    from icsus.bounded import answer_markdown_row, answer_rows
+    from icsus.engine.bounded import answer_markdown_row, answer_rows
 
     readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
     (row,) = answer_rows("sport", kinematics="linear", wheels="tyred", layouts=("hybrid",))
@@ -435,7 +435,7 @@ def test_sweep_warnings_from_the_metrics():
     """What make test checks of the sweep's warnings (the CLI run below is make test-full's):
     a planted negative min_R2 warns once in the rigid (bilateral) model, never in the tyred one."""
     import icsus
-    from icsus import validity
+    from icsus.engine import validity
 
     metrics = {"min_R2": np.array([120.0, -35.0, np.nan]), "peak_abs_theta": np.array([0.01] * 3)}
     got = validity.check_sweep(icsus.model("interconnected"), metrics)

@@ -240,7 +240,7 @@ def test_generated_anti_squat_from_the_steady_traction_response_is_the_closed_fo
     assert got == pytest.approx(closed_form(g), rel=1e-9)
     assert got == pytest.approx(0.9995, abs=2e-3)  # the 17/42 chain on the sport rear geometry
     assert 100 * got == pytest.approx(
-        icsus.checkup.anti_squat(ps), rel=1e-9 if kin == "linear" else 2e-3
+        icsus.analysis.checkup.anti_squat(ps), rel=1e-9 if kin == "linear" else 2e-3
     )
 
 

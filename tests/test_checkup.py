@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus import checkup as ck
+from icsus.analysis import checkup as ck
 from icsus.cli import main
 from icsus.params import PARAMETER_SPECS, geometry_condition
 

@@ -132,7 +132,7 @@ def test_usage_error_is_exit_2_with_one_line(capsys):
 
 
 def test_computation_failure_is_exit_1_with_one_line(capsys):
-    # the equations as printed diverge within a second (see icsus.simulate)
+    # the equations as printed diverge within a second (see icsus.engine.simulate)
     line, _ = _one_line_error(
         capsys,
         ["simulate", "--model", "thesis-as-printed", "--maneuver", "traction-step"]
@@ -196,7 +196,7 @@ def test_every_subcommand_with_json_is_tested():
 
 
 def test_demo_help():
-    from icsus.demo import main as demo_main
+    from icsus.report.demo import main as demo_main
 
     with pytest.raises(SystemExit) as exc:
         demo_main(["--help"])

@@ -7,14 +7,14 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy import signal
 
-from icsus.comfort import (
+from icsus.errors import IcsusError
+from icsus.inputs.comfort import (
     comfort_label,
     weight_signal,
     weighted_rms,
     weighting_filter,
     weighting_response,
 )
-from icsus.errors import IcsusError
 
 FS = 1000.0  # Hz, well above twice the 100 Hz band limit
 DURATION = 20.0  # s; the last 10 s hold whole periods at every test frequency

@@ -7,8 +7,8 @@ import json
 
 import pytest
 
+from icsus.analysis.verdict import CRITERIA, Row, _marks
 from icsus.cli import main
-from icsus.verdict import CRITERIA, Row, _marks
 
 
 def run_json(capsys, *argv):
@@ -82,7 +82,7 @@ def test_the_table_marks_follow_the_numbers(compared):
 
 
 def test_an_unbounded_response_is_said_to_grow_only_on_its_layout():
-    from icsus.verdict import _sentence
+    from icsus.analysis.verdict import _sentence
 
     values = {"interconnected": 1000.0, "conventional": 4.95, "hybrid": 4.95}
     marks = {"interconnected": "-", "conventional": "+", "hybrid": "+"}

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus import compiled_sweep as CS
-from icsus import sweep as SW
-from icsus.compiled import cache_dir, compiler
+from icsus.analysis import sweep as SW
+from icsus.engine import compiled_sweep as CS
+from icsus.engine.compiled import cache_dir, compiler
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler (cc or $CC)")
 
@@ -114,7 +114,7 @@ def test_missing_compiler_falls_back_with_one_warning_line(monkeypatch, capsys):
 
 
 def test_broken_compiler_is_a_one_line_computation_failure(monkeypatch):
-    from icsus.compiled import CompileError
+    from icsus.engine.compiled import CompileError
 
     monkeypatch.setenv("CC", "cc -include nonexistent_header_xyz.h")
     monkeypatch.setattr(CS, "_LOADED", {})
@@ -128,7 +128,7 @@ def test_broken_compiler_is_a_one_line_computation_failure(monkeypatch):
 def test_dask_chunks_use_the_compiled_route_bitwise(tmp_path):
     pytest.importorskip("distributed")
     pytest.importorskip("zarr")
-    from icsus import distributed as D
+    from icsus.analysis import distributed as D
 
     varies = [
         SW.parse_vary(f"k1={0.8 * PS['k1']!r}:{1.2 * PS['k1']!r}:4"),
@@ -161,7 +161,7 @@ def test_resume_without_a_compiler_refuses_instead_of_mixing_routes(tmp_path, mo
     pytest.importorskip("zarr")
     from distributed import Client, LocalCluster
 
-    from icsus import distributed as D
+    from icsus.analysis import distributed as D
     from icsus.errors import ParameterError
 
     varies = _dask_varies()
@@ -193,7 +193,7 @@ def test_worker_without_the_compiler_of_the_store_refuses(monkeypatch):
     """The driver has cc, a worker does not: the worker refuses in one line (it would fall back
     to CVODES); a sweep defined without a compiler runs CVODES even on a worker that has one."""
     pytest.importorskip("zarr")
-    from icsus import distributed as D
+    from icsus.analysis import distributed as D
 
     vals = _values(2)
     defn = D.definition(MODEL, PS, NAMES, vals, MAN, METRICS)
@@ -229,7 +229,7 @@ def test_route_records_what_decides_the_bits(monkeypatch):
     assert SW.route(linear, MAN, METRICS, values=PS)["route"] == "compiled"  # stops, asymmetry
     assert SW.route(linear, MAN, METRICS)["route"] == "compiled"  # values unknown: the safe one
     monkeypatch.setenv("CC", "another-cc-xyz")  # another compiler is another route record
-    monkeypatch.setattr("icsus.compiled.shutil.which", lambda c: "/bin/" + c)
+    monkeypatch.setattr("icsus.engine.compiled.shutil.which", lambda c: "/bin/" + c)
     assert SW.route(MODEL, MAN, METRICS)["compiler"] != r["compiler"]
     with pytest.raises(icsus.ParameterError, match="unknown method 'fast'"):
         SW.route(MODEL, MAN, METRICS, "fast")

@@ -214,7 +214,7 @@ def test_ride_speed_outside_the_physical_range(capsys, speed):
 
 
 def test_ride_api_speed_range():
-    from icsus import ride
+    from icsus.analysis import ride
 
     with pytest.raises(IcsusError, match="outside the physical range"):
         ride.ride(icsus.model("hybrid"), SPORT, "C", 1e30)
@@ -240,7 +240,7 @@ def test_physical_speeds_and_roads_still_run(capsys):
 
 
 def test_optimizer_bounds_go_through_the_same_checks(tmp_path):
-    from icsus.optimize import load_problem
+    from icsus.analysis.optimize import load_problem
 
     d = _sprocket_distance(CHAIN)
     cases = [

@@ -102,7 +102,7 @@ def test_square_root_keeps_fractional_exponents():
 
 
 def test_shipped_records_carry_the_si_exponents():
-    from icsus import verification
+    from icsus.engine import verification
 
     recs = {r["equation"]: r for r in verification.load_records()}
     assert recs["21"]["dimension_exponents"] == {"kg": "1", "m": "1", "s": "-2"}

@@ -17,10 +17,10 @@ import pytest
 
 pytest.importorskip("distributed")
 pytest.importorskip("zarr")
-S = pytest.importorskip("icsus.sweep")
+S = pytest.importorskip("icsus.analysis.sweep")
 
 import icsus  # noqa: E402
-from icsus import distributed as D  # noqa: E402
+from icsus.analysis import distributed as D  # noqa: E402
 from icsus.errors import ParameterError  # noqa: E402
 from icsus.params import builtin, linear_idealization  # noqa: E402
 

@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from icsus import formats
 from icsus.cli import main
 from icsus.errors import MissingExtraError
 from icsus.extras import EXTRAS, require
+from icsus.io import formats
 
 ROOT = Path(__file__).resolve().parent.parent
 SWEEP = ["sweep", "--model", "conventional", "--maneuver", "braking", "--duration", "1"]
@@ -74,7 +74,7 @@ def test_to_control_without_python_control_names_its_extra(monkeypatch):
     ss = icsus.linearize(icsus.model("conventional"), icsus.builtin("sport"))
     monkeypatch.setitem(sys.modules, "control", None)
     with pytest.raises(MissingExtraError, match=r"pip install 'icsus\[control\]'"):
-        icsus.linear.to_control(ss)
+        icsus.analysis.linear.to_control(ss)
 
 
 # -- version -------------------------------------------------------------------------------------
@@ -160,7 +160,7 @@ def test_dask_sweep_netcdf_has_the_same_cf_attributes_and_provenance(tmp_path):
 def test_saved_sweep_from_python_carries_provenance_too(tmp_path):
     import xarray as xr
 
-    from icsus.sweep import netcdf_engine, save_dataset
+    from icsus.analysis.sweep import netcdf_engine, save_dataset
 
     ds = xr.Dataset({"a": ("k1", [1.0], {"units": "1", "long_name": "a"})}, attrs={"model": "x"})
     save_dataset(ds, tmp_path / "a.nc")
@@ -234,7 +234,7 @@ def test_json_parameter_file_equals_the_same_toml(tmp_path, capsys):
 # -- results in the ecosystem's types ------------------------------------------------------------
 def test_simresult_to_xarray_and_dataframe():
     import icsus
-    from icsus.simulate import simulate
+    from icsus.engine.simulate import simulate
 
     res = simulate("conventional", icsus.builtin("sport"), "braking", duration=0.5, n_samples=51)
     ds = res.to_xarray()
@@ -253,8 +253,8 @@ def test_simresult_to_xarray_and_dataframe():
 
 # -- examples ship in the package ----------------------------------------------------------------
 def test_examples_are_listed_and_copied_out_but_never_over_a_full_folder(tmp_path, capsys):
+    from icsus.analysis.optimize import load_problem
     from icsus.cli.examples import example_files
-    from icsus.optimize import load_problem
 
     files = example_files()
     assert "optimize_hybrid.toml" in files
@@ -284,7 +284,7 @@ def _recipe(target: str) -> str:
 
 def test_make_demo_ends_by_saying_how_to_run_icsus():
     demo = _recipe("demo").splitlines()
-    assert "icsus.demo" in demo[0] or "icsus.report" in demo[0]
+    assert "icsus.report.demo" in demo[0] or "icsus.report" in demo[0]
     said = "\n".join(line for line in demo[1:] if "@echo" in line)
     assert "$(VENV)/bin/icsus" in said and "$(VENV)/bin/activate" in said and "make shell" in said
     assert "$(VENV)/bin" in _recipe("shell")  # what make shell puts on PATH
@@ -308,11 +308,11 @@ def _cf_and_provenance(ds) -> set[str]:
 
 
 def test_python_api_sweep_has_cf_attributes_and_provenance(tmp_path):
-    """icsus.sweep.sweep (no CLI, no save_dataset) returns the attributes the netCDF has."""
+    """icsus.analysis.sweep.sweep (no CLI, no save_dataset) returns the attributes the netCDF has."""
     import xarray as xr
 
     import icsus
-    from icsus import sweep as S
+    from icsus.analysis import sweep as S
 
     m = icsus.model("conventional")
     man = S.maneuver("braking", duration=1.0, n_samples=101)
@@ -320,7 +320,7 @@ def test_python_api_sweep_has_cf_attributes_and_provenance(tmp_path):
     ds = S.sweep(m, li, [S.parse_vary("k1=1e5:2e5:3")], man, ["peak_abs_theta"])
     api = _cf_and_provenance(ds)
     assert ds.attrs["route"] == "discrete" and ds["k1"].attrs["units"] == "N/m"
-    assert ds.attrs["history"].startswith("icsus.sweep (Python API) in: ")
+    assert ds.attrs["history"].startswith("icsus.analysis.sweep (Python API) in: ")
     assert "/" not in ds.attrs["history"].split(" in: ")[1].split()[0]  # no folder of the script
     out = tmp_path / "k1.nc"
     assert main([*SWEEP, "--out", str(out), "--quiet"]) == 0
@@ -336,8 +336,8 @@ def test_dask_api_store_has_cf_attributes_and_provenance(tmp_path):
     import xarray as xr
 
     import icsus
-    from icsus import distributed as D
-    from icsus import sweep as S
+    from icsus.analysis import distributed as D
+    from icsus.analysis import sweep as S
 
     m = icsus.model("conventional")
     ps = icsus.builtin("sport")

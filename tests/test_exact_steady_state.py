@@ -2,7 +2,7 @@
 
 The steady load transfer of the exact models is not Ft2*H/(L1+L2): the chassis has heaved and
 pitched, so the contacts and the centre of mass have moved. Here the deformed geometry is rebuilt by
-independent code (:mod:`icsus.report.sideview`, which places the pivots on the rotated chassis and the axles
+independent code (:mod:`icsus.plot.sideview`, which places the pivots on the rotated chassis and the axles
 on circles of radius l_i) and the moments of the contact forces about the centre of mass must vanish:
 x1*(R1 - m1*g) + x2*(R2 - m2*g) + (H + y)*Ft2 - sum_i m_i*a*(H + y - rho_i - z_i) = 0 (contacts
 at x_i, ground H + y below the centre of mass, unsprung weights at the axles, and with tyred
@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus.maneuvers import maneuver
+from icsus.engine.simulate import simulate
+from icsus.inputs.maneuvers import maneuver
 from icsus.params import builtin
-from icsus.report import sideview as sv
-from icsus.simulate import simulate
+from icsus.plot import sideview as sv
 
 FT2 = 1360.0
 

@@ -114,11 +114,11 @@ def test_the_numbers_are_those_of_frf_ride_and_the_sweep_engine():
     r = ex.results["conventional"]
     H = icsus.frf(m, ps, ["road"], ["y", "theta"], r.frf.f, v=20.0)
     np.testing.assert_array_equal(r.frf.H, H.H)
-    from icsus.ride import ride_spectral
+    from icsus.analysis.ride import ride_spectral
 
     assert ex.state["ride"] == ride_spectral(m, ps, "C", 20.0).to_dict()["rms"]
-    # the responses against CVODES through icsus.simulate (an independent integration)
-    from icsus.simulate import simulate
+    # the responses against CVODES through icsus.engine.simulate (an independent integration)
+    from icsus.engine.simulate import simulate
 
     for name, (settings, duration) in explore.RESPONSES.items():
         run = simulate(m, ps, icsus.maneuver(name, **settings), duration=duration, dt=0.01)
@@ -150,7 +150,7 @@ def test_modal_sensitivity_against_central_differences():
 def test_response_metric_sensitivity_is_the_sensitivity_command(capsys):
     ex = explore.Explorer(params="sport", model="conventional", metric="braking peak_abs_theta")
     r = ex.results["conventional"]
-    from icsus.sensitivity import sensitivity
+    from icsus.analysis.sensitivity import sensitivity
 
     man = explore._grid_maneuver("braking")
     s = sensitivity(
@@ -199,7 +199,7 @@ def test_a_response_that_cannot_be_integrated_is_a_note_not_a_refusal(capfd):
 
 
 def test_a_ride_figure_icsus_ride_does_not_report_is_shown_with_its_reason():
-    from icsus.ride import ride_spectral
+    from icsus.analysis.ride import ride_spectral
 
     ex = explore.Explorer(params="sport", model="conventional")  # rigid wheels
     rd = ride_spectral(icsus.model("conventional"), builtin("sport"), "C", 20.0)

@@ -10,9 +10,9 @@ import pytest
 
 import icsus
 from icsus.cli import main
-from icsus.compiled import c_stem, compile_shared, compiler
+from icsus.engine.compiled import c_stem, compile_shared, compiler
+from icsus.engine.simulate import simulate
 from icsus.params import linear_idealization
-from icsus.simulate import simulate
 
 CC = compiler()
 needs_cc = pytest.mark.skipif(CC is None, reason="no C compiler (cc or $CC) on this machine")

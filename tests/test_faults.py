@@ -79,7 +79,7 @@ def test_netcdf_is_never_written_by_hdf5_onto_the_destination(tmp_path, monkeypa
     import xarray as xr
 
     from icsus import io as IO
-    from icsus.sweep import save_dataset
+    from icsus.analysis.sweep import save_dataset
 
     paths = []
     real = xr.Dataset.to_netcdf
@@ -133,7 +133,7 @@ def _open_raising_on_write(real_open):
 # --------------------------------------------------------------------------- compiled cache
 
 needs_cc = pytest.mark.skipif(
-    __import__("icsus.compiled", fromlist=["compiler"]).compiler() is None,
+    __import__("icsus.engine.compiled", fromlist=["compiler"]).compiler() is None,
     reason="no C compiler",
 )
 
@@ -147,7 +147,7 @@ def _functions(k: float = 2.0):
 
 @pytest.fixture
 def cache(tmp_path, monkeypatch):
-    from icsus import compiled as C
+    from icsus.engine import compiled as C
 
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     monkeypatch.setattr(C, "_FALLBACK", {})
@@ -161,7 +161,7 @@ def _evaluates(lib_fn, k: float = 2.0) -> None:
 @needs_cc
 @pytest.mark.parametrize("damage", ["corrupt", "truncated", "foreign", "empty", "no-record"])
 def test_a_damaged_cached_library_is_rebuilt_never_loaded(cache, damage):
-    from icsus import compiled as C
+    from icsus.engine import compiled as C
 
     lib = C.cached_library(_functions(), "key")
     record = json.loads(Path(f"{lib}.sha256").read_text())
@@ -189,7 +189,7 @@ def test_a_damaged_cached_library_is_rebuilt_never_loaded(cache, damage):
 @needs_cc
 @pytest.mark.parametrize("kind", ["file", "fifo", "dangling-link", "file-parent"])
 def test_an_unusable_cache_falls_back_with_one_warning(cache, capsys, kind):
-    from icsus import compiled as C
+    from icsus.engine import compiled as C
 
     cache.parent.mkdir(parents=True)
     if kind == "file":
@@ -213,7 +213,7 @@ def test_an_unusable_cache_falls_back_with_one_warning(cache, capsys, kind):
 
 @needs_cc
 def test_a_read_only_cache_falls_back(cache, capsys, tmp_path):
-    from icsus import compiled as C
+    from icsus.engine import compiled as C
 
     cache.mkdir(parents=True)
     res = subprocess.run(
@@ -236,8 +236,8 @@ def test_exact_sweep_with_a_corrupt_cache_rebuilds_and_agrees(tmp_path, capsys, 
     with a CasADi traceback; now it is rebuilt and the results equal the clean run's."""
     import xarray as xr
 
-    from icsus import compiled as C
-    from icsus import compiled_sweep as CS
+    from icsus.engine import compiled as C
+    from icsus.engine import compiled_sweep as CS
 
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     monkeypatch.setattr(CS, "_LOADED", {})

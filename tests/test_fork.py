@@ -19,10 +19,10 @@ import pytest
 import scipy.linalg as sla
 
 import icsus
+from icsus.analysis.modes import modes, wheel_rates
 from icsus.cli import main
-from icsus.modes import modes, wheel_rates
+from icsus.engine.statics import equilibrium
 from icsus.params import builtin, linear_idealization
-from icsus.statics import equilibrium
 
 VARIANTS = [(k, w) for k in ("linear", "exact") for w in ("rigid", "tyred")]
 
@@ -201,7 +201,7 @@ def test_mujoco_fork_slide_matches_static_loads_and_eigenvalues():
     pytest.importorskip("mujoco")
     import test_mjcf as T  # the MuJoCo helpers of the swingarm check
 
-    from icsus.mjcf import mjcf_model
+    from icsus.export.mjcf import mjcf_model
 
     ps = linear_idealization(builtin("gsxr1000"))
     m = _fork("exact", "rigid")
@@ -219,7 +219,7 @@ def test_mujoco_fork_slide_matches_static_loads_and_eigenvalues():
 
 
 def test_compare_against_the_fork_bike_and_its_sentences_follow_the_numbers():
-    from icsus import verdict as V
+    from icsus.analysis import verdict as V
 
     design, bike = builtin("sport"), builtin("gsxr1000")
     sets = V.against_fork(design, bike)
@@ -245,7 +245,7 @@ def _stiffness(model, ps) -> np.ndarray:
     """K = -M d(qddot)/dq at the reference (x = 0, inputs 0), M = diag(m, I)."""
     import casadi as ca
 
-    from icsus.numeric import parameter_vector
+    from icsus.engine.numeric import parameter_vector
 
     pv = parameter_vector(model, ps)
     x, u = ca.SX.sym("x", model.nx), ca.SX.sym("u", model.nu)
@@ -308,7 +308,7 @@ def _brake_column(model, ps) -> np.ndarray:
     """M d(qddot)/dFb1 at the reference: the generalized brake force per newton."""
     import casadi as ca
 
-    from icsus.numeric import parameter_vector
+    from icsus.engine.numeric import parameter_vector
 
     pv = parameter_vector(model, ps)
     x, u = ca.SX.sym("x", model.nx), ca.SX.sym("u", model.nu)
@@ -322,8 +322,8 @@ def test_stroke_warning_measures_the_fork_along_its_axis():
     """One front travel per front component: the fork's strokes bump1/droop1 are along its axis,
     where its stops act and the q1 column is; the vertical wheel travel -Dh1 is cos(rake) of it.
     Planted: a bump1 between the two peaks warns (the vertical travel would not)."""
-    from icsus import validity
-    from icsus.simulate import simulate
+    from icsus.engine import validity
+    from icsus.engine.simulate import simulate
 
     ps = linear_idealization(builtin("gsxr1000"))  # no stops: the stroke check runs
     m = _fork()
@@ -348,8 +348,8 @@ def test_stroke_warning_measures_the_fork_along_its_axis():
 
 def test_spectral_stroke_check_scales_the_fork_travel():
     """The spectral ride's 3-sigma stroke check on the fork's axis: q1 = -Dh1/cos(rake)."""
-    from icsus import ride
-    from icsus.linear import linearize
+    from icsus.analysis import ride
+    from icsus.analysis.linear import linearize
 
     ps = linear_idealization(builtin("gsxr1000"))
     ss = linearize(_fork("linear", "tyred"), ps)
@@ -501,9 +501,9 @@ def _machine(kin="linear", wheels="rigid"):
 
 @pytest.mark.parametrize(("kin", "wheels"), VARIANTS)
 def test_fork_and_monoshock_wheel_rates(kin, wheels):
-    """Front k_fork/cos^2(rake); rear the linkage's rate at static (icsus.monoshock), which the
+    """Front k_fork/cos^2(rake); rear the linkage's rate at static (icsus.engine.monoshock), which the
     reduced lever spring of conventional-fork (k2 through d2) misses by its preload term."""
-    from icsus.monoshock import static_wheel_rate
+    from icsus.engine.monoshock import static_wheel_rate
 
     ps = builtin("gsxr1000")
     m = _machine(kin, wheels)

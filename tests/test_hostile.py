@@ -18,6 +18,8 @@ import sympy as sp
 
 import icsus
 from derivation import check_derived, emit_casadi
+from icsus.engine.numeric import parameter_vector
+from icsus.engine.statics import equilibrium
 from icsus.errors import (
     EquilibriumError,
     GeneratedCodeError,
@@ -25,9 +27,7 @@ from icsus.errors import (
     ParameterError,
 )
 from icsus.io import atomic_path, atomic_write_bytes, atomic_write_text
-from icsus.numeric import parameter_vector
 from icsus.params import builtin, load_params
-from icsus.statics import equilibrium
 from tests._cli_commands import leaf_commands
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -545,7 +545,7 @@ def test_cli_sweep_reports_variants_without_equilibrium_as_nan(tmp_path, bad):
     ],
 )
 def test_simulate_refuses_bad_duration(duration, word):
-    from icsus.simulate import simulate
+    from icsus.engine.simulate import simulate
 
     with pytest.raises(IcsusError, match=word) as err:
         simulate("interconnected", SPORT, "traction-step", duration=duration)
@@ -583,8 +583,8 @@ def test_cli_simulate_bad_duration_exit_2(tmp_path, value, word):
     ],
 )
 def test_integrator_blow_up_is_a_simulation_error(model, sets, duration, dt, word):
+    from icsus.engine.simulate import simulate
     from icsus.params import linear_idealization
-    from icsus.simulate import simulate
 
     ps = linear_idealization(SPORT) if model == "interconnected" else SPORT
     with pytest.raises(icsus.SimulationError, match=word) as err:
@@ -598,7 +598,7 @@ def test_integrator_blow_up_is_a_simulation_error(model, sets, duration, dt, wor
 
 
 def test_divergence_can_stop_the_run_instead():
-    from icsus.simulate import simulate
+    from icsus.engine.simulate import simulate
 
     res = simulate("thesis-as-printed", SPORT, "traction-step", duration=10.0, on_divergence="stop")
     assert res.diverged_at is not None and 0 < res.diverged_at < 10.0
@@ -770,7 +770,7 @@ def test_out_inside_store_is_refused_before_computing(tmp_path, capsys):
 
 def test_multi_file_output_is_swapped_in_whole(tmp_path, capsys, monkeypatch):
     """A failure while writing a run's files leaves the previous run's folder untouched."""
-    import icsus.simulate as S
+    import icsus.engine.simulate as S
 
     out = tmp_path / "run"
     args = ["simulate", "--model", "conventional", "--maneuver", "braking", "--duration", "0.5"]
@@ -986,7 +986,7 @@ def test_simulate_option_ranges(capsys, opt, value, word):
 
 def test_batch_duration_below_resolution():
     from icsus.errors import ManeuverError
-    from icsus.maneuvers import maneuver as batch_maneuver
+    from icsus.inputs.maneuvers import maneuver as batch_maneuver
 
     with pytest.raises(ManeuverError, match="resolution"):
         batch_maneuver("braking", duration=1e-300)
@@ -1066,7 +1066,7 @@ def test_long_preparation_stays_interruptible():
 
 
 def test_settings_with_units_use_the_quantity_parser():
-    from icsus.maneuvers import maneuver as make
+    from icsus.inputs.maneuvers import maneuver as make
 
     assert make("road", v="72 km/h").v == pytest.approx(20.0)
     assert make("bump", height="30 mm").height == pytest.approx(0.03)

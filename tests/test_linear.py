@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 import icsus
+from icsus.analysis.linear import bode_plot, frf, linearize, to_control
 from icsus.errors import IcsusError
-from icsus.linear import bode_plot, frf, linearize, to_control
 from icsus.params import builtin, linear_idealization
 
 
@@ -109,8 +109,8 @@ def test_road_delay(sport):
 
 def test_frf_matches_simulated_harmonic(sport):
     """Steady sinusoidal response of a simulation equals |H| at that frequency."""
-    from icsus.maneuvers import maneuver
-    from icsus.simulate import simulate
+    from icsus.engine.simulate import simulate
+    from icsus.inputs.maneuvers import maneuver
 
     f0, A = 2.0, 0.005
     res = simulate(

@@ -19,10 +19,10 @@ import pytest
 
 import icsus
 from icsus.cli import main
-from icsus.maneuvers import maneuver
-from icsus.mjcf import ACTUATORS, mjcf_model, mujoco_module
+from icsus.engine.simulate import simulate
+from icsus.export.mjcf import ACTUATORS, mjcf_model, mujoco_module
+from icsus.inputs.maneuvers import maneuver
 from icsus.params import builtin, linear_idealization
-from icsus.simulate import simulate
 
 pytest.importorskip(
     "mujoco", reason="mujoco (PyPI) is an optional test dependency; `make venv` installs it"
@@ -233,7 +233,7 @@ print("stepped")
 @pytest.mark.parametrize("how", ["icsus", "plain"])
 def test_mujoco_warnings_go_to_stderr_not_to_a_log_file(tmp_path, how):
     """MuJoCo appends its warnings to MUJOCO_LOG.TXT in the working directory; run through
-    icsus.mjcf it writes no file there and the warning is one stderr line (not hidden)."""
+    icsus.export.mjcf it writes no file there and the warning is one stderr line (not hidden)."""
     import subprocess
     import sys
 

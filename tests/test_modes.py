@@ -13,12 +13,12 @@ import pytest
 import scipy.linalg as sla
 
 import icsus
+from icsus.analysis.modes import _build, mode_sensitivities, modes
 from icsus.cli import main
+from icsus.engine.numeric import parameter_vector
+from icsus.engine.statics import equilibrium
 from icsus.errors import EquilibriumError, ModelError
-from icsus.modes import _build, mode_sensitivities, modes
-from icsus.numeric import parameter_vector
 from icsus.params import SHAFT_VALUES, builtin, linear_idealization
-from icsus.statics import equilibrium
 
 SPORT = builtin("sport")
 
@@ -362,7 +362,7 @@ def test_sensitivities_with_a_constant_input():
 
 
 def test_model_not_second_order_is_refused(monkeypatch):
-    import icsus.modes as mm
+    import icsus.analysis.modes as mm
 
     with pytest.raises(ModelError, match="positions then"):
         mm._split(np.ones((3, 3)), "x")
@@ -441,7 +441,7 @@ def test_non_proportional_damping_keeps_the_definitions_apart():
 
 def test_mac_pairing_planted_swap_is_detected():
     """The MAC of a mode with its own undamped shape beats that with the other shape."""
-    from icsus.modes import _mac
+    from icsus.analysis.modes import _mac
 
     res = modes(icsus.model("conventional"), SPORT)
     phi = np.array([[md.shape_scaled[c] for c in res.coordinates] for md in res.modes]).T

@@ -26,8 +26,8 @@ from derivation import mechanics
 from derivation.algebra import expand_deferred
 from derivation.layouts import LAYOUTS
 from derivation.symbols import S
-from icsus import monoshock as MS
 from icsus import params as PR
+from icsus.engine import monoshock as MS
 from icsus.errors import ParameterError
 from tests import _derived
 
@@ -177,7 +177,9 @@ def _lever(model, ps, y, theta):
         zip(
             model.output_names,
             np.array(
-                model.outputs(x, np.zeros(model.nu), icsus.numeric.parameter_vector(model, ps))
+                model.outputs(
+                    x, np.zeros(model.nu), icsus.engine.numeric.parameter_vector(model, ps)
+                )
             ).ravel(),
             strict=True,
         )
@@ -229,7 +231,7 @@ def test_linear_model_equals_a_half_car_with_the_linkage_wheel_rate():
     K = np.array([[K1 + K2, -K1 * L1 + K2 * L2], [-K1 * L1 + K2 * L2, K1 * L1**2 + K2 * L2**2]])
     M = np.diag([ps["m"], ps["I"]])
     want = np.sort(np.sqrt(np.linalg.eigvals(np.linalg.solve(M, K)).real)) / (2 * np.pi)
-    got = np.sort([m.undamped_frequency_hz for m in icsus.modes.modes(model, ps).modes])
+    got = np.sort([m.undamped_frequency_hz for m in icsus.analysis.modes.modes(model, ps).modes])
     np.testing.assert_allclose(got, want, rtol=1e-6)
 
 

@@ -9,11 +9,7 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus import maneuvers as MV
-from icsus import trajectory as TR
-from icsus.cli import main
-from icsus.errors import ParameterError
-from icsus.optimize import (
+from icsus.analysis.optimize import (
     DesignVariable,
     Problem,
     heave_frequency,
@@ -21,6 +17,10 @@ from icsus.optimize import (
     objective_and_feasibility,
     optimize,
 )
+from icsus.cli import main
+from icsus.engine import trajectory as TR
+from icsus.errors import ParameterError
+from icsus.inputs import maneuvers as MV
 from icsus.params import builtin, linear_idealization
 
 ROOT = Path(__file__).resolve().parent.parent

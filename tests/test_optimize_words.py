@@ -8,9 +8,9 @@ from types import SimpleNamespace
 import pytest
 
 import icsus
+from icsus.analysis.optimize import DesignVariable
 from icsus.cli import main
 from icsus.cli.optimize import active_bounds, removed_elements
-from icsus.optimize import DesignVariable
 
 
 def problem(layout, design, params=None):

@@ -13,8 +13,8 @@ import pytest
 import icsus
 from icsus.cli import main
 from icsus.errors import ParameterError
-from icsus.formula import parse_formula
 from icsus.params import PARAMETER_SPECS, derived_names, rederive, value_kinds, variants
+from icsus.params.formula import parse_formula
 
 
 def new(tmp_path, capsys, name, *argv):
@@ -124,7 +124,7 @@ def test_params_new_from_sport_keeps_the_shaft_and_the_steering(tmp_path, capsys
     assert {n: f.text for n, f in ps.formulas.items()} == {
         n: f.text for n, f in sport.formulas.items()
     }
-    assert icsus.checkup.anti_squat(ps) == icsus.checkup.anti_squat(sport)
+    assert icsus.analysis.checkup.anti_squat(ps) == icsus.analysis.checkup.anti_squat(sport)
     assert main(["steering", "--params", str(path), "--json"]) == 0
     mine = json.loads(capsys.readouterr().out)
     assert main(["steering", "--params", "sport", "--json"]) == 0

@@ -10,6 +10,7 @@ import numpy as np
 import pint
 import pytest
 
+from icsus.engine.validity import STROKE_NAMES
 from icsus.errors import ParameterError
 from icsus.params import (
     CHECKS,
@@ -21,7 +22,6 @@ from icsus.params import (
     geometry_condition,
     load_params,
 )
-from icsus.validity import STROKE_NAMES
 
 THESIS_NAMES = "m I g L1 L2 H l1 l2 alpha1 alpha2 d1 d2 r1 r2 h2 k c".split()
 ICSUS_NAMES = "h1 k1 c1 k2 c2 m1 m2 kt1 kt2 ct1 ct2 rho1 rho2 xp1 zp1 xp2 zp2 Ft2 Fb1 Fb2".split()
@@ -343,7 +343,7 @@ def sport_toml():
 
 def test_sport_loads_complete():
     ps = builtin("sport")
-    # the strokes are optional: a set without them has no stroke check (icsus.validity), and so
+    # the strokes are optional: a set without them has no stroke check (icsus.engine.validity), and so
     # are the fork's keys (a set with a telescopic fork, gsxr1000, has them) and the monoshock
     # linkage's (ms_*: only the monoshock models use them)
     optional = (

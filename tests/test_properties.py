@@ -14,8 +14,8 @@ from hypothesis import strategies as st
 
 import icsus
 from derivation import generate
+from icsus.engine.statics import equilibrium
 from icsus.params import builtin, linear_idealization
-from icsus.statics import equilibrium
 from tests import _derived as _derived_specs
 
 #: the properties (energy, mirror symmetry, scaling) are the linear model's: the linear

@@ -245,7 +245,7 @@ def test_render_states_the_conclusions_and_stores_the_numbers(tmp_path):
 
 @pytest.mark.slow
 def test_demo_writes_a_report_whose_conclusions_follow_from_the_run(tmp_path):
-    from icsus.demo import main
+    from icsus.report.demo import main
 
     assert main(["--out", str(tmp_path), "--quiet"]) == 0
     html = (tmp_path / "report.html").read_text()
@@ -288,14 +288,16 @@ def test_python_m_icsus_report_is_the_demo():
     import subprocess
     import sys
 
-    import icsus.demo
+    import icsus.report.demo
     from icsus.report import assemble
 
-    assert icsus.demo.main is assemble.main and icsus.demo.SECTIONS is assemble.SECTIONS
+    assert (
+        icsus.report.demo.main is assemble.main and icsus.report.demo.SECTIONS is assemble.SECTIONS
+    )
     res = subprocess.run(
         [sys.executable, "-m", "icsus.report", "--help"], capture_output=True, text=True
     )
-    assert res.returncode == 0 and "python -m icsus.demo" in res.stdout
+    assert res.returncode == 0 and "python -m icsus.report.demo" in res.stdout
 
 
 def _claims(**verdict_overrides):

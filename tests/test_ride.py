@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus.comfort import weighting_response
+from icsus.analysis.linear import linearize
+from icsus.analysis.ride import RIDE_QUANTITIES, ride_spectral, ride_time
 from icsus.errors import IcsusError
-from icsus.linear import linearize
-from icsus.ride import RIDE_QUANTITIES, ride_spectral, ride_time
+from icsus.inputs.comfort import weighting_response
 
 GD0 = {"A": 16e-6, "C": 256e-6, "E": 4096e-6}  # ISO 8608 geometric means, m^3 (REFERENCE-DATA.md)
 
@@ -194,7 +194,7 @@ def test_excited_rigid_body_mode_makes_travel_infinite(monkeypatch):
     """Plant a road path into the interconnected model's rigid pitch mode: travel must go infinite."""
     import dataclasses
 
-    import icsus.ride as ride_mod
+    import icsus.analysis.ride as ride_mod
 
     ps = icsus.builtin("sport")
     m = icsus.model("interconnected", wheels="tyred")
@@ -309,8 +309,8 @@ def test_time_method_agrees_with_spectral_within_statistical_error(wheels):
 
 
 def test_carpet_points_are_single_ride_runs(tmp_path):
-    from icsus.ride import carpet_plot, ride_carpet
-    from icsus.sweep import parse_vary
+    from icsus.analysis.ride import carpet_plot, ride_carpet
+    from icsus.analysis.sweep import parse_vary
 
     ps = icsus.builtin("sport")
     varies = [parse_vary("k1=120e3:240e3:2"), parse_vary("c2=10e3:20e3:3")]
@@ -401,8 +401,8 @@ def test_unstable_linearization_has_no_stationary_rms(capsys):
 
 
 def test_psd_compare_and_multi_carpet_figures(tmp_path):
-    from icsus.ride import carpet_plot, psd_compare_plot, ride_carpet
-    from icsus.sweep import parse_vary
+    from icsus.analysis.ride import carpet_plot, psd_compare_plot, ride_carpet
+    from icsus.analysis.sweep import parse_vary
 
     ps = icsus.builtin("sport")
     res = [ride_spectral(icsus.model(n), ps, "C", 20.0) for n in ("conventional", "hybrid")]

@@ -12,11 +12,11 @@ import pytest
 from scipy import integrate
 
 import icsus
-from icsus import comfort, road
+from icsus.analysis.linear import linearize
+from icsus.analysis.ride import RIDE_QUANTITIES, ride_spectral, ride_time, road_response
 from icsus.errors import IcsusError, ManeuverError, ParameterError
-from icsus.linear import linearize
-from icsus.maneuvers import Road
-from icsus.ride import RIDE_QUANTITIES, ride_spectral, ride_time, road_response
+from icsus.inputs import comfort, road
+from icsus.inputs.maneuvers import Road
 
 LAYOUTS = ("interconnected", "conventional", "hybrid")
 
@@ -176,7 +176,7 @@ def _harmonic_series(
 ):
     """The exact steady response to the road ``ride_time`` builds for ``seed``: its harmonics
     through the frequency response, summed in closed form (no integrator, no spline)."""
-    from icsus import ride as R
+    from icsus.analysis import ride as R
 
     ss = linearize(m, ps)
     wb = ps["L1"] + ps["L2"]
@@ -202,9 +202,9 @@ def test_time_method_is_the_exact_harmonic_response_and_unbiased():
     average, discarded start); the phase average of that response is the spectral integral to
     1e-4 (synthesis grid, band edge); what is left is the scatter of the seeds, whose mean over
     many seeds meets the spectral figure within its standard error."""
-    from icsus import ride as R
+    from icsus.analysis import ride as R
+    from icsus.engine.simulate import simulate
     from icsus.params import linear_idealization
-    from icsus.simulate import simulate
 
     # a harmonic response is the linear model's: the linear idealization (sport's stops and
     # rebound damping make the response nonlinear) on a class B road (on class C the unilateral

@@ -19,7 +19,7 @@ import pytest
 import sympy as sp
 
 import icsus
-from icsus import ride as R
+from icsus.analysis import ride as R
 from icsus.errors import ModelError, ParameterError
 
 # --- the reference: numpy only -------------------------------------------------------------
@@ -201,7 +201,7 @@ def test_rider_mode_on_a_fixed_chassis_is_the_closed_form(f_r, zeta_r):
     ps = icsus.params.linear_idealization(icsus.params.builtin("sport"))
     ps = ps.with_values(k1=1e13, k2=1e13, c1=0.0, c2=0.0, c1_rebound=0.0, c2_rebound=0.0)
     ps = ps.with_values(f_r=f_r, zeta_r=zeta_r)
-    res = icsus.modes.modes(icsus.model("conventional", rider="seated"), ps)
+    res = icsus.analysis.modes.modes(icsus.model("conventional", rider="seated"), ps)
     (mode,) = [md for md in res.modes if abs(md.wn_hz - f_r) < 0.5]
     assert mode.wn_hz == pytest.approx(f_r, rel=1e-6)
     assert mode.damping_ratio == pytest.approx(zeta_r, rel=1e-6)
@@ -211,9 +211,11 @@ def test_rider_mode_on_a_fixed_chassis_is_the_closed_form(f_r, zeta_r):
 def test_modes_show_the_rider_mode():
     """With the built-in rider the modes of a tyred machine hold a mode led by y_r near f_r."""
     ps = icsus.params.linear_idealization(icsus.params.builtin("sport"))
-    res = icsus.modes.modes(icsus.model("conventional", wheels="tyred", rider="seated"), ps)
+    res = icsus.analysis.modes.modes(
+        icsus.model("conventional", wheels="tyred", rider="seated"), ps
+    )
     assert "y_r" in res.coordinates
-    rigid = icsus.modes.modes(icsus.model("conventional", wheels="tyred"), ps)
+    rigid = icsus.analysis.modes.modes(icsus.model("conventional", wheels="tyred"), ps)
     assert len(res.modes) == len(rigid.modes) + 1
     xs = ps["x_seat"]
 
@@ -357,7 +359,7 @@ def test_a_periodic_road_holds_its_harmonics_orthogonal_over_one_period():
     """The mean square of the road over any stretch of one period is the sum of its harmonics'
     powers a**2/2, for every seed: no leakage, no scatter (the root of the time method's
     seed-to-seed spread on the profile's own grid)."""
-    from icsus import road
+    from icsus.inputs import road
 
     period, dx = 300.0, 0.025
     for seed in (0, 7):
@@ -449,12 +451,12 @@ def test_report_states_what_the_rider_changes_from_its_numbers():
 
 def test_the_road_manoeuvre_rides_each_tyre_on_its_contact_patch():
     """One effective road: simulate's road manoeuvre feeds each tyre the moving average of the
-    profile over its patch (icsus.road.envelope, whose gain the spectral method applies), and
+    profile over its patch (icsus.inputs.road.envelope, whose gain the spectral method applies), and
     the plain profile on point contacts."""
     from scipy.interpolate import make_interp_spline
 
-    from icsus import road
-    from icsus.maneuvers import maneuver
+    from icsus.inputs import road
+    from icsus.inputs.maneuvers import maneuver
 
     ps = icsus.params.builtin("sport")
     wb = ps["L1"] + ps["L2"]

@@ -8,7 +8,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 from scipy import signal
 
 from icsus.errors import IcsusError
-from icsus.road import (
+from icsus.inputs.road import (
     ISO8608_CLASSES,
     RoadInput,
     bump_input,
@@ -239,7 +239,7 @@ def test_profile_spline_is_casadis_bspline_interpolant_fitted_in_linear_time():
     the same function to rounding, near the ends too, and a closer fit to the samples."""
     import casadi as ca
 
-    from icsus.maneuvers import profile_spline
+    from icsus.inputs.maneuvers import profile_spline
 
     x, z = iso8608_profile("C", 60.0, 0.02, seed=3)
     ours, theirs = profile_spline(x, z), ca.interpolant("road", "bspline", [x], z)

@@ -23,15 +23,15 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus import distributed as D
-from icsus import maneuvers as MV
-from icsus import metrics as MT
 from icsus import params as PR
-from icsus import sweep as SW
-from icsus import trajectory as TR
+from icsus.analysis import distributed as D
+from icsus.analysis import sweep as SW
+from icsus.analysis.sensitivity import sensitivity
+from icsus.engine import trajectory as TR
+from icsus.engine.simulate import simulate
 from icsus.errors import EquilibriumError, ManeuverError, ParameterError
-from icsus.sensitivity import sensitivity
-from icsus.simulate import simulate
+from icsus.inputs import maneuvers as MV
+from icsus.inputs import metrics as MT
 
 PS = icsus.builtin("sport")
 RTOL = 1e-6
@@ -332,7 +332,7 @@ def test_every_way_of_giving_a_value_refuses_it_in_the_same_words():
         SW.evaluate(m, PS, ["alpha1"], np.array([[0.1], [1.6]]), man, ["final_y"])
     with pytest.raises(ParameterError, match=want.replace("|", r"\|")):
         SW.parse_vary("alpha1=0.1:1.6:3")
-    from icsus.optimize import DesignVariable, Problem, optimize
+    from icsus.analysis.optimize import DesignVariable, Problem, optimize
 
     pb = Problem(
         model=m,

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus import maneuvers as MV
-from icsus import metrics as MT
-from icsus import trajectory as TR
+from icsus.analysis.sensitivity import mode_sensitivities, sensitivity
 from icsus.cli import main
+from icsus.engine import trajectory as TR
+from icsus.inputs import maneuvers as MV
+from icsus.inputs import metrics as MT
 from icsus.params import builtin, linear_idealization
-from icsus.sensitivity import mode_sensitivities, sensitivity
 
 # the linear idealization: AD against central differences (1e-5) and the linear model's exact
 # elasticity need a smooth right-hand side, and the asymmetric dampers switch law at zero speed;

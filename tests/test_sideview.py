@@ -7,7 +7,7 @@ import pytest
 
 from icsus.errors import IcsusError
 from icsus.params import builtin
-from icsus.report import sideview as sv
+from icsus.plot import sideview as sv
 
 
 @pytest.fixture(scope="module")

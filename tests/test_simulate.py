@@ -10,11 +10,11 @@ import pytest
 import scipy.linalg
 
 import icsus
+from icsus.analysis.linear import linearize
+from icsus.engine.simulate import simulate
 from icsus.errors import EquilibriumError, IcsusError, ManeuverError, SimulationError
-from icsus.linear import linearize
-from icsus.maneuvers import maneuver, maneuver_names
+from icsus.inputs.maneuvers import maneuver, maneuver_names
 from icsus.params import builtin, linear_idealization
-from icsus.simulate import simulate
 
 TIGHT = {"rtol": 1e-12, "atol": 1e-14}
 
@@ -152,7 +152,7 @@ def test_methods_agree(sport):
 
 
 def test_bump_signal_matches_icsus_road(sport):
-    from icsus.road import bump_input
+    from icsus.inputs.road import bump_input
 
     sig = maneuver("bump", height=0.04, length=0.6, v=12.0, t_on=0.1).prepare(sport, 1.0)
     t = np.linspace(0, 1, 997)
@@ -290,7 +290,7 @@ def test_cli_errors(capsys, argv, code):
 
 
 def test_braking_force_defaults_to_the_parameter_sets_brake_forces():
-    from icsus import maneuvers
+    from icsus.inputs import maneuvers
 
     b = maneuvers.maneuver("braking")
     assert b.total_force({"m": 200.0, "g": 9.81, "Fb1": 2720.0, "Fb2": 100.0}) == 2820.0

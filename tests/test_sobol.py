@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus import gsa
-from icsus import maneuvers as MV
+from icsus.analysis import gsa
 from icsus.errors import ParameterError
+from icsus.inputs import maneuvers as MV
 from icsus.params import builtin
 
 # Ishigami & Homma (1990), a = 7, b = 0.1 on [-pi, pi]^3: analytic variances

@@ -17,9 +17,9 @@ import sympy as sp
 
 from derivation import chain_drive
 from derivation.symbols import S
-from icsus.checkup import anti_dive, centre_of_mass_height, checkup
+from icsus.analysis.checkup import anti_dive, centre_of_mass_height, checkup
+from icsus.engine.validity import STROKE_NAMES
 from icsus.params import FORK_NAMES, MONOSHOCK_NAMES, PARAMETER_SPECS, builtin
-from icsus.validity import STROKE_NAMES
 
 NAME = "sport-chain"
 PITCH_530 = 0.015875  # 5/8 in
@@ -48,7 +48,7 @@ def test_loads_complete_and_every_value_has_a_source(ps):
     derived = data.pop("derived")  # values computed by formula: sourced as the others
     assert set(sources) == set(data) | set(derived) and not set(data) & set(derived)
     assert set(ps.formulas) == set(derived)
-    # the strokes are optional: a set without them has no stroke check (icsus.validity); a
+    # the strokes are optional: a set without them has no stroke check (icsus.engine.validity); a
     # swingarm set has no fork and no monoshock linkage (those are the gsxr1000 set's)
     other = {*STROKE_NAMES, *FORK_NAMES, *MONOSHOCK_NAMES}
     assert set(PARAMETER_SPECS) - other == set(ps) - other
@@ -162,7 +162,7 @@ def test_interconnected_and_hybrid_fitted_to_the_same_bike(ps, check):
 def test_steering_linkage_closes_on_the_lower_front_arm():
     """sport's linkage with its bracket moved down with the arm closes over the whole travel and
     lock range (sport's own table, laid on this arm, does not) at a steering ratio near 1."""
-    from icsus import steering as st
+    from icsus.analysis import steering as st
     from icsus.errors import IcsusError
 
     res = st.analyse(st.load_geometry(NAME, layout="four-rod"))

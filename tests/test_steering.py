@@ -14,7 +14,7 @@ from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
 from derivation.steering import STEERING_TABLE
-from icsus import steering as st
+from icsus.analysis import steering as st
 from icsus.cli import main
 from icsus.errors import ParameterError
 

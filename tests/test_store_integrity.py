@@ -17,8 +17,8 @@ pytest.importorskip("zarr")
 xr = pytest.importorskip("xarray")
 
 import icsus  # noqa: E402
-from icsus import distributed as D  # noqa: E402
-from icsus import sweep as S  # noqa: E402
+from icsus.analysis import distributed as D  # noqa: E402
+from icsus.analysis import sweep as S  # noqa: E402
 from icsus.errors import ParameterError  # noqa: E402
 from icsus.params import builtin  # noqa: E402
 

@@ -15,9 +15,9 @@ from importlib import resources
 import pytest
 
 from icsus import builtin
-from icsus.checkup import anti_squat, centre_of_mass_height, checkup
+from icsus.analysis.checkup import anti_squat, centre_of_mass_height, checkup
+from icsus.engine.validity import STROKE_NAMES
 from icsus.params import FORK_NAMES, MONOSHOCK_NAMES, PARAMETER_SPECS, geometry_condition
-from icsus.validity import STROKE_NAMES
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +38,7 @@ def test_loads_complete_and_every_value_has_a_source(ps):
     assert set(steering.pop("sources")) == set(steering)
     derived = data.pop("derived")
     assert set(sources) == set(data) | set(derived) and not set(data) & set(derived)
-    # the strokes are optional: a set without them has no stroke check (icsus.validity); a
+    # the strokes are optional: a set without them has no stroke check (icsus.engine.validity); a
     # swingarm set has no fork and no monoshock linkage (those are the gsxr1000 set's)
     other = {*STROKE_NAMES, *FORK_NAMES, *MONOSHOCK_NAMES}
     assert set(PARAMETER_SPECS) - other == set(ps) - other

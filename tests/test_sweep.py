@@ -7,12 +7,12 @@ import pytest
 import scipy.linalg
 
 import icsus
-from icsus import maneuvers as MV
-from icsus import metrics as MT
-from icsus import sweep as SW
-from icsus import trajectory as TR
+from icsus.analysis import sweep as SW
 from icsus.cli import main
+from icsus.engine import trajectory as TR
 from icsus.errors import ManeuverError, ParameterError
+from icsus.inputs import maneuvers as MV
+from icsus.inputs import metrics as MT
 from icsus.params import builtin, linear_idealization
 
 PS = builtin("sport")
@@ -153,9 +153,9 @@ def test_cli_sweep_writes_file(tmp_path, capsys):
 
 @pytest.mark.parametrize("man", ["traction-step", "braking"])
 def test_engine_manoeuvres_match_icsus_simulate(man):
-    # the batch engine's step/ramp description reproduces icsus.simulate's default manoeuvres
-    from icsus.maneuvers import maneuver
-    from icsus.simulate import simulate
+    # the batch engine's step/ramp description reproduces icsus.engine.simulate's default manoeuvres
+    from icsus.engine.simulate import simulate
+    from icsus.inputs.maneuvers import maneuver
 
     m = icsus.model("hybrid")
     ps = PS.with_values(Fb1=1500.0)

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus import thesis_figures as tf
+from icsus.analysis import thesis_figures as tf
 from icsus.cli import main
-from icsus.model import generated_module
+from icsus.engine.model import generated_module
 from icsus.params import load_params
 
 

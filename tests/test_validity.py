@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus import validity
+from icsus.engine import validity
+from icsus.engine.simulate import simulate
 from icsus.params import linear_idealization
-from icsus.simulate import simulate
 
 
 def _kinds(ws):
@@ -132,7 +132,7 @@ def test_ride_and_frf_carry_warnings_exit_zero(capsys):
 def test_operating_point_check_catches_a_planted_negative_static_load():
     import dataclasses
 
-    from icsus.linear import linearize
+    from icsus.analysis.linear import linearize
 
     ps = icsus.builtin("sport")
     m = icsus.model("conventional")

@@ -16,7 +16,7 @@ import sympy as sp
 
 from derivation import thesis, verify
 from derivation.symbols import S
-from icsus import verification
+from icsus.engine import verification
 from tests import _derived
 
 

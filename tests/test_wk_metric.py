@@ -1,5 +1,5 @@
 """rms_wk_accel: the Wk filter realization, AD through CVODES vs finite differences (tests only),
-batched sweeps vs single CVODES runs, the digital filter of icsus.comfort, and error cases."""
+batched sweeps vs single CVODES runs, the digital filter of icsus.inputs.comfort, and error cases."""
 
 from __future__ import annotations
 
@@ -10,19 +10,19 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus import comfort
-from icsus import maneuvers as MV
-from icsus import metrics as MT
-from icsus import sweep as SW
-from icsus import trajectory as TR
+from icsus.analysis import sweep as SW
+from icsus.analysis.sensitivity import sensitivity
 from icsus.cli import main
+from icsus.engine import trajectory as TR
+from icsus.engine.simulate import simulate
 from icsus.errors import ManeuverError, ParameterError
-from icsus.maneuvers import InputSignals
-from icsus.maneuvers import Maneuver as SignalManeuver
-from icsus.maneuvers import maneuver as signal_maneuver
+from icsus.inputs import comfort
+from icsus.inputs import maneuvers as MV
+from icsus.inputs import metrics as MT
+from icsus.inputs.maneuvers import InputSignals
+from icsus.inputs.maneuvers import Maneuver as SignalManeuver
+from icsus.inputs.maneuvers import maneuver as signal_maneuver
 from icsus.params import builtin, linear_idealization
-from icsus.sensitivity import sensitivity
-from icsus.simulate import simulate
 
 # the metric's routes (discrete, CVODES, AD) compared on the linear model: sport's asymmetric
 # dampers switch law at zero speed (no smooth sensitivity there) and its end stops make the model
@@ -54,13 +54,13 @@ def test_metric_matches_digital_filter_and_simulate(road_run):
     m, M, S = road_run
     got = MT.metric_values(S, ["rms_wk_accel"], M)[0]
     res = simulate(m, PS, signal_maneuver("road", **ROAD), duration=5.0)
-    # one definition: icsus.simulate integrates the same analog Wk filter with the model
+    # one definition: icsus.engine.simulate integrates the same analog Wk filter with the model
     assert got == pytest.approx(res.wk_rms, rel=1e-6)
     assert res.summary()["metrics"]["rms_wk_accel"] == res.wk_rms
     # comfort.weighted_rms on the 1 kHz yddot: the bilinear digital filter deviates from the
     # analog |W| by < 0.07 % up to 20 Hz (comfort docstring)
     assert res.wk_rms == pytest.approx(comfort.weighted_rms(res.yddot, 1000.0, "Wk", 1.0), rel=1e-3)
-    assert M.discard_s == 1.0  # the default mirrors icsus.simulate
+    assert M.discard_s == 1.0  # the default mirrors icsus.engine.simulate
     # the engine's heave acceleration is simulate's
     np.testing.assert_allclose(S[MT.SIGNALS.index("y")], res.y, atol=1e-8)
 

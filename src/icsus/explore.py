@@ -2,10 +2,10 @@
 
 :class:`Explorer` is an ipywidgets application (``pip install 'icsus[explore]'``) for a notebook,
 and the page that ``icsus explore`` serves in a browser (Voila). Every number it shows comes from
-the functions the command line calls: :func:`icsus.modes.modes` (``icsus modes``),
-:func:`icsus.linear.frf` (``icsus frf``), :func:`icsus.ride.ride_spectral` (``icsus ride``),
-:func:`icsus.simulate.simulate` (``icsus simulate``), :func:`icsus.modes.mode_sensitivities`
-and :func:`icsus.sensitivity.sensitivity` (``icsus sensitivity``), on the parameter set that
+the functions the command line calls: :func:`icsus.analysis.modes.modes` (``icsus modes``),
+:func:`icsus.analysis.linear.frf` (``icsus frf``), :func:`icsus.analysis.ride.ride_spectral` (``icsus ride``),
+:func:`icsus.engine.simulate.simulate` (``icsus simulate``), :func:`icsus.analysis.modes.mode_sensitivities`
+and :func:`icsus.analysis.sensitivity.sensitivity` (``icsus sensitivity``), on the parameter set that
 :meth:`icsus.params.ParameterSet.with_values` (the pipeline of ``--set``) makes from the
 sliders. The sliders' limits come from the parameter contract (:data:`icsus.params.PARAMETER_SPECS`
 and :data:`icsus.params.CHECKS`): a slider never leaves a parameter's valid range.
@@ -29,9 +29,9 @@ from typing import Any
 
 import numpy as np
 
+from .engine.model import Model
+from .engine.model import model as load_model
 from .errors import IcsusError, MissingExtraError, ParameterError, SimulationError
-from .model import Model
-from .model import model as load_model
 from .params import (
     CHECKS,
     PARAMETER_SPECS,
@@ -208,11 +208,11 @@ class LayoutResult:
     Attributes
     ----------
     model : Model
-    modes : icsus.modes.ModalResult
-    frf : icsus.linear.FRF
+    modes : icsus.analysis.modes.ModalResult
+    frf : icsus.analysis.linear.FRF
         Heave and pitch per metre of road height at the front wheel, the rear
         (L1 + L2)/speed later, over 0.3-30 Hz.
-    ride : icsus.ride.RideResult or None
+    ride : icsus.analysis.ride.RideResult or None
         Spectral ride on the ISO 8608 class at the speed; None with ``notes["ride"]`` saying why.
     responses : dict
         Manoeuvre name (:data:`RESPONSES`) -> its signals and metrics (:func:`response`).
@@ -271,7 +271,7 @@ _TOL = 1e-7  # CVODES tolerance of the responses (figures and their peaks; the s
 
 
 def _grid_maneuver(name: str):
-    from .maneuvers import maneuver as on_grid
+    from .inputs.maneuvers import maneuver as on_grid
 
     settings, duration = RESPONSES[name]
     return on_grid(
@@ -283,23 +283,23 @@ def response(
     model: Model, params: ParameterSet, name: str, start: tuple | None = None
 ) -> dict[str, np.ndarray]:
     """One response of :data:`RESPONSES`: the signals of the sweep and sensitivity engine
-    (:func:`icsus.trajectory.trajectory_function`: CVODES from the static equilibrium, split at the
-    inputs' kinks) on a 5 ms grid, with the metrics of :data:`icsus.metrics.METRICS` on them.
+    (:func:`icsus.engine.trajectory.trajectory_function`: CVODES from the static equilibrium, split at the
+    inputs' kinks) on a 5 ms grid, with the metrics of :data:`icsus.inputs.metrics.METRICS` on them.
 
     The CasADi function is built once per model and manoeuvre (and wheelbase, which sets a road
     manoeuvre's rear delay), so a slider update only integrates. ``start``: the ``(x0, J+)`` of
-    :func:`icsus.trajectory.run_start` when the caller has it (the same static equilibrium for
+    :func:`icsus.engine.trajectory.run_start` when the caller has it (the same static equilibrium for
     every manoeuvre that starts on a level road).
 
     Returns
     -------
     dict
-        ``t`` [s] and every signal of :data:`icsus.metrics.SIGNALS` (SI), then the metrics
+        ``t`` [s] and every signal of :data:`icsus.inputs.metrics.SIGNALS` (SI), then the metrics
         (``peak_abs_theta``, ``min_R1``, ...).
     """
-    from .metrics import METRICS, SIGNALS, metric_values
-    from .numeric import native_stderr_silenced
-    from .trajectory import run_start, split_values, trajectory_function
+    from .engine.numeric import native_stderr_silenced
+    from .engine.trajectory import run_start, split_values, trajectory_function
+    from .inputs.metrics import METRICS, SIGNALS, metric_values
 
     man = _grid_maneuver(name)
     key = (model.name, model.kinematics, model.wheels, name)
@@ -328,7 +328,7 @@ def response(
 
 
 def _road_start(model: Model, man, params) -> dict[str, float]:
-    from .trajectory import road_signals, road_start
+    from .engine.trajectory import road_signals, road_start
 
     return road_start(model, road_signals(model, man, params))
 
@@ -344,8 +344,8 @@ def _modal_sensitivity(sens, metric: str, names: Sequence[str]):
 
 
 def _response_sensitivity(model: Model, ps: ParameterSet, metric: str, names: Sequence[str]):
-    from .sensitivity import sensitivity
-    from .trajectory import default_names
+    from .analysis.sensitivity import sensitivity
+    from .engine.trajectory import default_names
 
     man_name, m = metric.split()
     man = _grid_maneuver(man_name)
@@ -358,8 +358,8 @@ def _responses(model: Model, params: ParameterSet, notes: dict[str, str]) -> dic
     """:func:`response` of every manoeuvre of :data:`RESPONSES`; one that cannot be integrated
     (a divergent exact model) and a pitch past :data:`SMALL_ANGLE_DEG` in the linear
     kinematics are written to ``notes``."""
-    from .numeric import parameter_vector
-    from .trajectory import start_inputs
+    from .engine.numeric import parameter_vector
+    from .engine.trajectory import start_inputs
 
     out = {}
     level = None  # the start of every manoeuvre that begins at rest on a level road
@@ -414,9 +414,9 @@ def analyse(
     SimulationError
         A response could not be integrated.
     """
-    from .linear import frf, linearize
-    from .modes import mode_sensitivities, modes
-    from .ride import ride_spectral
+    from .analysis.linear import frf, linearize
+    from .analysis.modes import mode_sensitivities, modes
+    from .analysis.ride import ride_spectral
 
     if metric not in metric_names(model):
         raise ParameterError(
@@ -705,7 +705,7 @@ def _si(name: str, value: Any) -> float:
 
 
 def _modes(model: Model, params: ParameterSet):
-    from .modes import modes
+    from .analysis.modes import modes
 
     return modes(model, params)
 
@@ -884,7 +884,7 @@ class Explorer:
         new`` writes one; returns the path. Refuses an existing file unless ``force``."""
         import os
 
-        from .checkup import template
+        from .analysis.checkup import template
         from .io import atomic_write_text, safe_file_target
 
         path = os.fspath(path)

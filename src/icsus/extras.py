@@ -17,7 +17,7 @@ EXTRAS: dict[str, tuple[str, dict[str, str]]] = {
         "icsus sweep --store/--scheduler (Dask)",
         {"dask": "dask", "distributed": "distributed", "zarr": "zarr"},
     ),
-    "control": ("icsus.linear.to_control", {"control": "control"}),
+    "control": ("icsus.analysis.linear.to_control", {"control": "control"}),
     "mujoco": ("icsus export mjcf", {"mujoco": "mujoco"}),
     "derive": ("make derive", {"sympy": "sympy"}),
     "notebooks": (

@@ -108,13 +108,13 @@ def _own_memory_limit():
 
 
 def run_reporting(label: str, call: Callable[[], int | None]) -> int:
-    """Run ``call`` under the exit-status contract, for the CLI and ``python -m icsus.demo``.
+    """Run ``call`` under the exit-status contract, for the CLI and ``python -m icsus.report.demo``.
 
     0 (or ``call``'s own status) on success; a user error is one stderr line and 2, a computation
     failure one line and 1, Ctrl-C 130; numeric warnings never precede the line.
     """
     try:
-        with interrupt.policy():  # in force already under main; python -m icsus.demo too
+        with interrupt.policy():  # in force already under main; python -m icsus.report.demo too
             return _run_reporting(label, call)
     except SystemExit:  # a command's own exit (it printed its line)
         raise

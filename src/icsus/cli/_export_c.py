@@ -35,8 +35,8 @@ def register(targets: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..compiled import compiler, export_c
-    from ..model import model
+    from ..engine.compiled import compiler, export_c
+    from ..engine.model import model
 
     m = model(args.model, kinematics=args.kinematics, wheels=args.wheels, front=args.front)
     cc = None

@@ -1,11 +1,11 @@
-"""``icsus export mjcf``: a MuJoCo MJCF model of an exact rigid-wheel variant (:mod:`icsus.mjcf`)."""
+"""``icsus export mjcf``: a MuJoCo MJCF model of an exact rigid-wheel variant (:mod:`icsus.export.mjcf`)."""
 
 from __future__ import annotations
 
 import argparse
 
-from .. import mjcf
 from ..errors import MissingExtraError
+from ..export import mjcf
 from ..params import linear_idealization
 from .common import (
     EXIT_STATUS,
@@ -31,7 +31,7 @@ def register(targets: argparse._SubParsersAction) -> None:
         "constraints directly below the axles, the spring-dampers as fixed tendons on the arm "
         "angles with icsus's static preloads, gravity, and actuators Ft2, Fb1, Fb2 (N) that act "
         "on the swingarms at the contact points. The modelling choices are listed in the "
-        "icsus.mjcf docstring. Without --out the document is printed. When mujoco is installed "
+        "icsus.export.mjcf docstring. Without --out the document is printed. When mujoco is installed "
         "the document is first loaded and evaluated once by MuJoCo as a check (its warnings go to "
         "stderr, never to a MUJOCO_LOG.TXT file).",
         epilog="examples:\n  icsus export mjcf --model conventional --out out/conventional.xml\n"

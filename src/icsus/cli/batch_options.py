@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from ..maneuvers import BATCH_MANEUVERS, ROAD_MANEUVERS, Maneuver, maneuver
-from ..metrics import METRICS
-from ..model import Model
+from ..engine.model import Model
+from ..inputs.maneuvers import BATCH_MANEUVERS, ROAD_MANEUVERS, Maneuver, maneuver
+from ..inputs.metrics import METRICS
 from ..params import ParameterSet
 from .common import add_model_options, add_param_options, resolve
 from .simulate import add_maneuver_options, parse_settings

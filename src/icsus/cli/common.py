@@ -8,7 +8,7 @@ import sys
 import textwrap
 from typing import Any
 
-from ..model import FRONTS, KINEMATICS, WHEELS, Model, model
+from ..engine.model import FRONTS, KINEMATICS, WHEELS, Model, model
 
 __all__ = [
     "add_model_options",
@@ -88,7 +88,7 @@ def add_model_options(p: argparse.ArgumentParser, *, required: bool = True) -> N
 
 def add_rider_option(p: argparse.ArgumentParser) -> None:
     """Add ``--rider rigid|seated`` (default rigid: the rider is part of the sprung mass)."""
-    from ..model import RIDERS
+    from ..engine.model import RIDERS
 
     groups = [g for g in p._action_groups if g.title == "model"]
     (groups[0] if groups else p).add_argument(
@@ -288,7 +288,7 @@ load_model_and_params = resolve
 
 def emit_json(obj: Any, stream=None) -> None:
     """Print ``obj`` as strict JSON with sorted keys (NaN and infinities as null, with a note)."""
-    from ..formats import dumps_json
+    from ..io.formats import dumps_json
 
     (stream or sys.stdout).write(dumps_json(obj))
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from .. import verdict as _verdict
-from ..model import KINEMATICS, WHEELS
+from ..analysis import verdict as _verdict
+from ..engine.model import KINEMATICS, WHEELS
 from .common import (
     EXIT_STATUS,
     HelpFormatter,
@@ -115,7 +115,7 @@ def print_table(vd) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..road import class_psd
+    from ..inputs.road import class_psd
     from .common import load_param_spec
 
     for c in args.road_class:
@@ -145,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
         duration=args.duration,
     )
     if out is not None:
-        from ..sweep import save_dataset
+        from ..analysis.sweep import save_dataset
 
         with out.staging() as folder:
             ds = vd.to_xarray(overrides=args.overrides, argv=args.argv)

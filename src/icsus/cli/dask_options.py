@@ -66,7 +66,7 @@ def run(args: argparse.Namespace, model: Any, params: Any, maneuver: Any, varies
     from ..extras import require
 
     require("distributed", "icsus sweep --store/--scheduler")
-    from ..distributed import sweep, sweep_dataset
+    from ..analysis.distributed import sweep, sweep_dataset
 
     # the command line speaks in one-line messages: Dask's own log lines (a cluster shutting
     # down on Ctrl-C, a worker restarting) stay off stderr, in the workers too (they read the env)

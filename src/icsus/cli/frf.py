@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import linear as _lin
-from .. import validity
+from ..analysis import linear as _lin
+from ..engine import validity
 from ..errors import IcsusError, SimulationError
 from .common import (
     EXIT_STATUS,
@@ -77,8 +77,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _write_csv(path: Path, res: _lin.FRF, args: argparse.Namespace) -> None:
-    from ..formats import csv_header, provenance
     from ..io import atomic_write_text
+    from ..io.formats import csv_header, provenance
 
     path.parent.mkdir(parents=True, exist_ok=True)
     buf = io.StringIO(newline="")

@@ -57,8 +57,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _ranges(texts: list[str]) -> dict[str, tuple[float, float]]:
+    from ..analysis.sweep import parse_vary
     from ..errors import ParameterError
-    from ..sweep import parse_vary
 
     out: dict[str, tuple[float, float]] = {}
     for t in texts:
@@ -86,7 +86,7 @@ def _sizes(text: str) -> list[int]:
 
 
 def _write(out, record: dict) -> None:
-    from ..formats import dumps_json
+    from ..io.formats import dumps_json
     from .common import write_out_text
 
     write_out_text(out, dumps_json(record))
@@ -96,8 +96,8 @@ def run(args: argparse.Namespace) -> int:
     from ..extras import require
 
     require("gsa")  # before any model work: name the missing extra at once
-    from .. import gsa
-    from ..statics import equilibrium
+    from ..analysis import gsa
+    from ..engine.statics import equilibrium
 
     out = plan_out(args, "gsa.json")
     m, ps, man = load(args)

@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 import textwrap
 
-from .. import modes as _modes
-from ..formats import dumps_json
-from ..linear import linearize
-from ..model import Model
+from ..analysis import modes as _modes
+from ..analysis.linear import linearize
+from ..engine.model import Model
+from ..io.formats import dumps_json
 from .common import (
     EXIT_STATUS,
     HelpFormatter,
@@ -87,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
     rec = record(res, args.params)
     # the bounded suspension's branch the modes are of (stops open or engaged, the damping)
     rec["linearized_branch"] = linearize(model, ps).branch
-    # the suspension's wheel rates at static (icsus.modes.wheel_rates)
+    # the suspension's wheel rates at static (icsus.analysis.modes.wheel_rates)
     rates = _modes.wheel_rates(model, ps)
     rec["wheel_rate_front_N_per_m"] = rates["front"]
     rec["wheel_rate_rear_N_per_m"] = rates["rear"]

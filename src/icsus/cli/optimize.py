@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from ..formats import dumps_json
+from ..io.formats import dumps_json
 from .common import (
     EXIT_STATUS,
     HelpFormatter,
@@ -39,7 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..optimize import load_problem, optimize
+    from ..analysis.optimize import load_problem, optimize
 
     out = plan_out(args, "optimum.json")
     pb = load_problem(args.problem)

@@ -103,8 +103,8 @@ def _load(spec: str, overrides: list[str], drive: str | None = None):
 def _write_params(
     path: str, ps, origin: str, argv: list[str], force: bool, tables: dict | None = None
 ) -> None:
-    from ..checkup import template
-    from ..formats import dumps_json
+    from ..analysis.checkup import template
+    from ..io.formats import dumps_json
 
     if os.path.isdir(path) or path.endswith(os.sep):
         raise IcsusError(f"{path} is a folder; give the parameter file to write, e.g. my_bike.toml")
@@ -136,14 +136,14 @@ def _write_params(
 
 
 def run_new(args: argparse.Namespace) -> int:
-    from ..formats import params_source
+    from ..io.formats import params_source
 
     if args.file and args.out and args.file != args.out:
         raise IcsusError(f"two files given ({args.file} and --out {args.out})")
     path = args.file or args.out
     if not path:
         raise IcsusError("give the file to write, e.g. icsus params new my_bike.toml --from sport")
-    from ..checkup import drive_switch, source_tables
+    from ..analysis.checkup import drive_switch, source_tables
 
     # the set is loaded with its own drive and switched by drive_switch, which says so (the
     # loader's --drive chain would need the sprockets in the set)
@@ -177,7 +177,7 @@ def run_new(args: argparse.Namespace) -> int:
 
 
 def _record(ck, ps) -> dict:
-    from ..checkup import default_notes, formula_checks
+    from ..analysis.checkup import default_notes, formula_checks
     from ..params import value_kinds
 
     return {
@@ -207,7 +207,7 @@ def _fmt(x: float | None, spec: str = ".4f") -> str:
 
 
 def _print(ck, ps, label: str) -> None:
-    from ..checkup import default_notes, formula_checks
+    from ..analysis.checkup import default_notes, formula_checks
     from ..params import value_kinds
 
     kinds = value_kinds(ps)
@@ -262,8 +262,8 @@ def _print(ck, ps, label: str) -> None:
 
 
 def run_check(args: argparse.Namespace) -> int:
-    from ..checkup import checkup, solve_balance
-    from ..formats import params_source
+    from ..analysis.checkup import checkup, solve_balance
+    from ..io.formats import params_source
 
     ps = _load(args.file, args.overrides, args.drive)
     label = args.file
@@ -286,7 +286,7 @@ def run_check(args: argparse.Namespace) -> int:
     if args.out:
         if not args.solve_balance and not args.overrides:
             raise IcsusError("--out writes the adjusted file: give --solve-balance NAME or --set")
-        from ..checkup import source_tables
+        from ..analysis.checkup import source_tables
 
         origin = params_source(args.file, args.overrides)
         _write_params(args.out, ps, origin, args.argv, args.force, source_tables(args.file))

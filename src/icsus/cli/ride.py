@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import math
 
-from .. import ride as _ride
-from .. import validity
+from ..analysis import ride as _ride
+from ..engine import validity
 from ..errors import IcsusError
 from .common import (
     EXIT_STATUS,
@@ -144,7 +144,7 @@ def run(args: argparse.Namespace) -> int:
     m, ps = resolve(args)
     res = _ride.ride(m, ps, args.road_class, args.speed, method=args.method, band=band, **options)
     if out is not None:
-        from ..sweep import save_dataset
+        from ..analysis.sweep import save_dataset
 
         with out.staging() as folder:
             save_dataset(res.to_xarray(), folder / "ride.nc")
@@ -199,7 +199,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _carpet(args: argparse.Namespace, band: tuple[float, float]) -> int:
-    from ..sweep import parse_vary, save_dataset
+    from ..analysis.sweep import parse_vary, save_dataset
 
     if len(args.carpet) != 2:
         raise IcsusError(

@@ -45,12 +45,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..sensitivity import mode_sensitivities, sensitivity
+    from ..analysis.sensitivity import mode_sensitivities, sensitivity
 
     if args.modes and args.out:
         raise ParameterError("--out writes the tornado plot of --metric; --modes prints only")
     if args.metric:
-        from ..metrics import check_metrics
+        from ..inputs.metrics import check_metrics
 
         check_metrics([args.metric])
     out = plan_out(args, f"tornado_{args.metric}.png") if args.metric else None

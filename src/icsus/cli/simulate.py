@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 import math
 
-from .. import maneuvers as _man
-from .. import simulate as _sim
-from .. import validity
+from ..engine import simulate as _sim
+from ..engine import validity
 from ..errors import ManeuverError
+from ..inputs import maneuvers as _man
 from .common import (
     EXIT_STATUS,
     HelpFormatter,
@@ -149,7 +149,7 @@ def run(args: argparse.Namespace) -> int:
     summary = res.summary()
     summary["params"] = args.params
     if out is not None:
-        from ..formats import provenance
+        from ..io.formats import provenance
 
         record = provenance(
             params=args.params, overrides=args.overrides, maneuver=man, argv=args.argv

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import math
 
-from .. import steering as _st
-from ..formats import dumps_json
+from ..analysis import steering as _st
+from ..io.formats import dumps_json
 from .common import (
     EXIT_STATUS,
     HelpFormatter,
@@ -211,7 +211,7 @@ def run(args: argparse.Namespace) -> int:
         rec = res.record()
         text = table(rec)
     if out is not None:
-        from ..sweep import save_dataset
+        from ..analysis.sweep import save_dataset
 
         nc, js, linkage, delta = OUT_FILES
         with out.staging() as folder:

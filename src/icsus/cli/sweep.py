@@ -59,10 +59,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
+    from ..analysis.sweep import METHODS, METRICS, parse_vary, save_dataset, sweep
+    from ..engine.trajectory import check_model, check_names
     from ..errors import ParameterError
-    from ..metrics import check_metrics
-    from ..sweep import METHODS, METRICS, parse_vary, save_dataset, sweep
-    from ..trajectory import check_model, check_names
+    from ..inputs.metrics import check_metrics
 
     out = plan_out(args, "sweep.nc")
     if args.method not in METHODS:  # before anything is computed or the progress bar drawn
@@ -93,20 +93,20 @@ def run(args: argparse.Namespace) -> int:
             total=total, disable=args.quiet or args.json, unit="variant", desc="sweep"
         ) as bar:
             ds = sweep(m, ps, varies, man, args.metric, method=args.method, progress=bar.update)
-    from ..formats import provenance
+    from ..io.formats import provenance
 
     ds.attrs.update(  # the command line and parameter file (the rest: sweep.describe_dataset)
         provenance(params=args.params, overrides=args.overrides, maneuver=man, argv=args.argv)
     )
     if dask_options.wanted(args):  # the store carries the same attributes as the netCDF
-        from ..distributed import set_attributes
+        from ..analysis.distributed import set_attributes
 
         set_attributes(args.store, ds)
     with out.staging() as folder:
         save_dataset(ds, folder / "sweep.nc")
     if args.quiet:
         return 0
-    from .. import validity
+    from ..engine import validity
 
     warnings = validity.check_sweep(m, {n: ds[n].values for n in args.metric})
     validity.emit(warnings)  # one stderr line per kind; the exit status stays 0

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .. import verification
-from ..formats import dumps_json
+from ..engine import verification
+from ..io.formats import dumps_json
 from .common import EXIT_STATUS, HelpFormatter, add_output_options, plan_out, write_out_text
 
 __all__ = ["register", "run"]
@@ -44,7 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _figures(args: argparse.Namespace) -> int:
-    from .. import thesis_figures
+    from ..analysis import thesis_figures
 
     out = plan_out(args, "thesis_figures.json")
     fc = thesis_figures.figure_claims()

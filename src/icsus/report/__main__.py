@@ -1,4 +1,4 @@
-"""``python -m icsus.report``: the same as ``python -m icsus.demo``."""
+"""``python -m icsus.report``: the same as ``python -m icsus.report.demo``."""
 
 from __future__ import annotations
 

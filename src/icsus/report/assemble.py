@@ -128,11 +128,11 @@ def run(out: str | os.PathLike[str] = "out", *, params: str = "sport", quiet: bo
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``python -m icsus.demo [--out DIR] [--params SET] [--quiet]``; exit status 0, 2 or 1."""
+    """``python -m icsus.report.demo [--out DIR] [--params SET] [--quiet]``; exit status 0, 2 or 1."""
     p = argparse.ArgumentParser(
-        prog="python -m icsus.demo",
+        prog="python -m icsus.report.demo",
         description="Run the main job end to end and write a self-contained HTML report.",
-        epilog="example:\n  python -m icsus.demo --out out   (the same as `make demo`)",
+        epilog="example:\n  python -m icsus.report.demo --out out   (the same as `make demo`)",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     p.add_argument("--out", default="out", metavar="DIR", help="output folder (default out)")

@@ -10,13 +10,13 @@ from .document import Report, Section, fmt_t
 __all__ = ["BoundedNumbers", "compute", "conclusions", "render", "SECTION"]
 
 #: The models of the answer: the linear kinematics with tyred wheels (unilateral tyres), the
-#: README's table (icsus.bounded.answer_rows); 3 s manoeuvres, ISO 8608 roads for 20 s at 25 m/s.
+#: README's table (icsus.engine.bounded.answer_rows); 3 s manoeuvres, ISO 8608 roads for 20 s at 25 m/s.
 KINEMATICS, WHEELS = "linear", "tyred"
 
 
 @dataclass
 class BoundedNumbers:
-    """Per layout, :func:`icsus.bounded.answer_rows`' row.
+    """Per layout, :func:`icsus.engine.bounded.answer_rows`' row.
 
     Attributes
     ----------
@@ -34,7 +34,7 @@ class BoundedNumbers:
 
 def compute(ps: Any) -> BoundedNumbers:
     """The answer rows of the three layouts on ``ps`` (none when the set has no stop)."""
-    from ..bounded import answer_rows
+    from ..engine.bounded import answer_rows
     from ..params import STOPS, has_stop
 
     stops = any(has_stop(ps, n) for n in STOPS)

@@ -34,7 +34,7 @@ class BrakingNumbers:
         The held front brake force [N] and its ramp time [s].
     geometry : dict
         ``anti_dive`` and ``anti_squat`` (shares of the whole machine's load transfer the arms
-        carry: :func:`icsus.checkup.anti_dive`, :func:`icsus.checkup.anti_squat`, the numbers
+        carry: :func:`icsus.analysis.checkup.anti_dive`, :func:`icsus.analysis.checkup.anti_squat`, the numbers
         ``params check`` prints, chain or shaft), ``h1_over_r1`` and ``transfer`` = Hg/(L1+L2)
         with Hg the whole machine's centre-of-mass height.
     layouts : dict
@@ -51,10 +51,10 @@ class BrakingNumbers:
 
 def compute(ps: Any) -> BrakingNumbers:
     """The anti-dive geometry, then 3 s of braking from static equilibrium on each layout."""
-    from ..maneuvers import maneuver
+    from ..inputs.maneuvers import maneuver
 
     man = maneuver("braking")
-    from ..checkup import anti_dive, anti_squat, centre_of_mass_height
+    from ..analysis.checkup import anti_dive, anti_squat, centre_of_mass_height
 
     # anti-dive: share of the braking load transfer Fb1*Hg/(L1+L2) of the whole machine that the
     # front arm's moment balance (R1 = (F1 d1 + Fb1 h1)/r1) carries without compressing the
@@ -68,7 +68,7 @@ def compute(ps: Any) -> BrakingNumbers:
     runs = [simulate_design(n, ps, man, DURATION, dt=1e-3) for n in DESIGNS]
     layouts = {}
     for r in runs:
-        s = r.summary()  # peaks and minima as icsus.metrics defines them
+        s = r.summary()  # peaks and minima as icsus.inputs.metrics defines them
         layouts[r.model] = {
             "peak_theta_deg": math.degrees(s["theta"]["peak"]),
             "t_peak_s": s["theta"]["t_peak"],
@@ -137,7 +137,8 @@ def conclusions(nums: BrakingNumbers) -> list[str]:
 
 def render(rep: Report, nums: BrakingNumbers) -> None:
     """The geometry, the table, time histories, side-view strips and an animation."""
-    from . import figures, sideview
+    from ..plot import sideview
+    from . import figures
 
     texts = conclusions(nums)
     rep.heading("4. Hard front braking")

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ..formats import dumps_json, jsonable
+from ..io.formats import dumps_json, jsonable
 
 __all__ = [
     "COMFORT_BAND_HZ",
@@ -182,7 +182,7 @@ def signed_peak(a: Any) -> float:
 
 
 def simulate_design(name: str, ps: Any, man: Any, duration: float, **kw: Any) -> Any:
-    """:func:`icsus.simulate.simulate` with the report's default output step (2 ms)."""
-    from ..simulate import simulate
+    """:func:`icsus.engine.simulate.simulate` with the report's default output step (2 ms)."""
+    from ..engine.simulate import simulate
 
     return simulate(name, ps, man, duration=duration, dt=kw.pop("dt", 2e-3), **kw)

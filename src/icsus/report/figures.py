@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from . import plotting as pl
+from ..plot import plotting as pl
 
 __all__ = [
     "QUANTITIES",
@@ -137,8 +137,8 @@ def mode_shapes(
     -------
     Path
     """
-    from .. import modes as _modes
-    from . import sideview
+    from ..analysis import modes as _modes
+    from ..plot import sideview
 
     res = _modes.modes(model, params)
     geom = sideview.Geometry.from_params(params)
@@ -171,7 +171,7 @@ def bode_compare(
     Parameters
     ----------
     frfs : sequence of FRF
-        Results of :func:`icsus.linear.frf` (``.f`` [Hz], ``.model``, ``frf(output, input)``).
+        Results of :func:`icsus.analysis.linear.frf` (``.f`` [Hz], ``.model``, ``frf(output, input)``).
     pairs : sequence of (output, input)
         The responses to draw; the y label carries the unit (e.g. m/m, rad/m, N/m).
     path : path-like

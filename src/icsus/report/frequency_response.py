@@ -31,7 +31,7 @@ class FrequencyResponseNumbers:
 
 def compute(ps: Any) -> FrequencyResponseNumbers:
     """Frequency responses on 300 log-spaced points, 0.1-31.6 Hz, at 20 m/s."""
-    from .. import linear
+    from ..analysis import linear
 
     v = 20.0
     f = np.logspace(-1, 1.5, 300)

@@ -46,8 +46,8 @@ class ModesNumbers:
 
 def compute(ps: Any) -> ModesNumbers:
     """Modes of every layout: linear rigid, then linear tyred, exact rigid and exact tyred."""
-    from .. import modes as _modes
-    from ..model import model
+    from ..analysis import modes as _modes
+    from ..engine.model import model
 
     lin: dict[str, list[dict[str, Any]]] = {}
     for name in DESIGNS:
@@ -73,7 +73,7 @@ def compute(ps: Any) -> ModesNumbers:
                 }
                 for md in res.modes
             ]
-    from ..statics import equilibrium
+    from ..engine.statics import equilibrium
 
     st = equilibrium(model("interconnected", kinematics="exact"), ps).statics
     stiffness = {
@@ -163,7 +163,7 @@ def conclusions(nums: ModesNumbers) -> list[str]:
 
 def render(rep: Report, nums: ModesNumbers) -> None:
     """The modal table with side-view mode shapes, then the other fidelities."""
-    from ..model import model
+    from ..engine.model import model
     from . import figures
 
     rep.heading("2. Modes at static equilibrium")

@@ -44,8 +44,8 @@ class SensitivityNumbers:
 
 def compute(ps: Any) -> SensitivityNumbers:
     """Elasticities by AD of the studied modes; the interconnected modes on a 31 x 25 k-c grid."""
-    from .. import modes as _modes
-    from ..model import model
+    from ..analysis import modes as _modes
+    from ..engine.model import model
 
     el_out: dict[str, dict[str, Any]] = {}
     for name, idx, what in STUDIED:

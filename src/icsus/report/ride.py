@@ -67,9 +67,10 @@ def compute(ps: Any) -> RideNumbers:
     """Spectral ride of each layout (tyred wheels, class C, 20 m/s) and a 4 x 4 carpet each."""
     import numpy as np
 
-    from .. import comfort, ride
-    from ..model import model
-    from ..sweep import Vary
+    from ..analysis import ride
+    from ..analysis.sweep import Vary
+    from ..engine.model import model
+    from ..inputs import comfort
 
     layouts, carpets, results, datasets = {}, {}, {}, []
     for name in DESIGNS:
@@ -231,7 +232,7 @@ def conclusions(nums: RideNumbers) -> list[str]:
 
 def render(rep: Report, nums: RideNumbers) -> None:
     """The table, the seat PSD and carpet figures, the conclusions."""
-    from .. import ride
+    from ..analysis import ride
     from .document import numbers_of
 
     r = nums.road

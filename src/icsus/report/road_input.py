@@ -21,9 +21,9 @@ __all__ = [
 #: A peak pitch below this is round-off: the bump does not pitch the chassis [deg].
 NO_PITCH_DEG = 1e-6
 #: The bump run and the road run [s]; the comfort RMS discards the start by the rule of
-#: icsus.metrics.default_discard (1 s of the 10 s road).
+#: icsus.inputs.metrics.default_discard (1 s of the 10 s road).
 BUMP_S, ROAD_S = 3.0, 10.0
-#: Output step of the road run [s], the sampling of the seat's Wk filter (icsus.comfort): at
+#: Output step of the road run [s], the sampling of the seat's Wk filter (icsus.inputs.comfort): at
 #: 500 Hz the seat Wk RMS on sport is within 0.2 % of its value at 1000 Hz, 17 % faster.
 ROAD_DT = 2e-3
 
@@ -57,10 +57,10 @@ class RoadNumbers:
 
 def compute(ps: Any) -> RoadNumbers:
     """3 s over the bump and 10 s of a class C road at 20 m/s on each layout."""
-    from .. import comfort
-    from ..maneuvers import maneuver
-    from ..metrics import default_discard
-    from ..ride import seat_accelerations
+    from ..analysis.ride import seat_accelerations
+    from ..inputs import comfort
+    from ..inputs.maneuvers import maneuver
+    from ..inputs.metrics import default_discard
 
     bump = maneuver("bump")
     road_settings = {"cls": "C", "v": 20.0, "seed": 1}
@@ -72,8 +72,8 @@ def compute(ps: Any) -> RoadNumbers:
     for r, rr in zip(runs, roads, strict=True):
         seat, _ = seat_accelerations(ps, rr["yddot"], rr["thetaddot"])
         aw = comfort.weighted_rms(seat, 1.0 / ROAD_DT, "Wk", discard_s=discard)
-        aw_cg = float(rr.summary()["metrics"]["rms_wk_accel"])  # icsus.metrics, at the CoM
-        s = r.summary()  # peaks and minima as icsus.metrics defines them
+        aw_cg = float(rr.summary()["metrics"]["rms_wk_accel"])  # icsus.inputs.metrics, at the CoM
+        s = r.summary()  # peaks and minima as icsus.inputs.metrics defines them
         layouts[r.model] = {
             "bump_peak_y_mm": 1e3 * s["y"]["peak"],
             "bump_peak_theta_deg": math.degrees(s["theta"]["peak"]),

@@ -59,7 +59,7 @@ def _figures(res) -> dict[str, Any]:
 def linkage_set(ps: Any) -> str:
     """The built-in set whose [steering] linkage is laid out on ``ps``'s front swingarm (the
     same ``l1``, ``alpha1``, ``rho1``); ``sport`` when none is."""
-    from .. import steering as st
+    from ..analysis import steering as st
     from ..params import builtin, builtin_names
 
     for name in sorted(builtin_names(), key=lambda n: n != "sport"):
@@ -72,7 +72,7 @@ def linkage_set(ps: Any) -> str:
 def compute(ps: Any) -> SteeringNumbers:
     """Every layout of the [steering] points of :func:`linkage_set` on the report's front
     swingarm, and the optimum of the set's own (default) layout."""
-    from .. import steering as st
+    from ..analysis import steering as st
     from ..errors import IcsusError
 
     source = linkage_set(ps)
@@ -194,7 +194,7 @@ def conclusions(nums: SteeringNumbers) -> list[str]:
 
 def render(rep: Report, nums: SteeringNumbers) -> None:
     """Table of every layout and the optimum, figures of the linkage and against travel."""
-    from .. import steering as st
+    from ..analysis import steering as st
 
     rep.heading("Steering linkage (thesis §6)")
     rep.para(

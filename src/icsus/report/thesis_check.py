@@ -30,7 +30,7 @@ class VerificationNumbers:
 
 def compute(ps: Any) -> VerificationNumbers:
     """Count the shipped verification records (the parameter set is not used)."""
-    from .. import verification
+    from ..engine import verification
 
     records = verification.load_records()
     n = {s: sum(r["status"] == s for r in records) for s in verification.STATUSES}

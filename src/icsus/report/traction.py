@@ -47,7 +47,7 @@ class TractionNumbers:
     rigid_body_load_transfer_N : float
         Ft2·H/(L1+L2) [N].
     figure_claims : dict
-        :meth:`icsus.thesis_figures.FigureClaims.to_dict`: §5's sentences about Figs 4.2-4.5,
+        :meth:`icsus.analysis.thesis_figures.FigureClaims.to_dict`: §5's sentences about Figs 4.2-4.5,
         the readings of the equations and, per reading, whether it reproduces each sentence.
     """
 
@@ -64,8 +64,8 @@ class TractionNumbers:
 
 def compute(ps: Any) -> TractionNumbers:
     """Run the step on thesis-as-printed (from x0 = 0) and the corrected layouts (from rest)."""
-    from .. import linear, thesis_figures
-    from ..maneuvers import maneuver
+    from ..analysis import linear, thesis_figures
+    from ..inputs.maneuvers import maneuver
 
     man = maneuver("traction-step")
     Ft2 = float(man.force(ps))
@@ -235,8 +235,8 @@ def conclusion_layout(nums: TractionNumbers, name: str) -> str:
 
 def _tyred_transfer(ps: Any, Ft2: float) -> dict[str, float]:
     """Steady traction load transfer of the tyred conventional model against the closed form."""
-    from ..linear import linearize
-    from ..model import model
+    from ..analysis.linear import linearize
+    from ..engine.model import model
 
     ss = linearize(model("conventional", wheels="tyred"), ps)
     gain = ss.static_gain()[ss.output_names.index("load_transfer"), ss.input_names.index("Ft2")]

@@ -56,8 +56,8 @@ def _steady(name: str, ps: Any) -> dict[str, float | None]:
     """Steady travel and pitch under the set's traction and front brake forces, by static gain."""
     import math
 
+    from ..analysis.linear import linearize
     from ..errors import IcsusError
-    from ..linear import linearize
 
     ss = linearize(name, ps)
     try:
@@ -78,9 +78,9 @@ def _steady(name: str, ps: Any) -> dict[str, float | None]:
 
 def compute(ps: Any) -> SetsNumbers:
     """Every figure of the comparison on each of :data:`SETS` (``ps`` is not used)."""
-    from .. import ride
-    from ..checkup import checkup
-    from ..model import model
+    from ..analysis import ride
+    from ..analysis.checkup import checkup
+    from ..engine.model import model
     from ..params import builtin
 
     sets = {}

@@ -1,4 +1,4 @@
-"""Section 0: the verdict, the layouts of the set compared (:mod:`icsus.verdict`, as ``icsus compare``)."""
+"""Section 0: the verdict, the layouts of the set compared (:mod:`icsus.analysis.verdict`, as ``icsus compare``)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ __all__ = ["VerdictNumbers", "compute", "conclusions", "render", "SECTION"]
 
 @dataclass
 class VerdictNumbers:
-    """The verdict of :func:`icsus.verdict.verdict` with its defaults (road class C at 20 m/s,
+    """The verdict of :func:`icsus.analysis.verdict.verdict` with its defaults (road class C at 20 m/s,
     the traction step and hard braking over 10 s, linear models with rigid wheels).
 
     Attributes
@@ -24,7 +24,7 @@ class VerdictNumbers:
     summary : str
         Best and worst counts per layout.
     record : dict
-        :meth:`icsus.verdict.Verdict.to_dict`.
+        :meth:`icsus.analysis.verdict.Verdict.to_dict`.
     """
 
     table: dict[str, Any]
@@ -35,7 +35,7 @@ class VerdictNumbers:
 
 def compute(ps: Any) -> VerdictNumbers:
     """The verdict on ``ps`` (the same computation as ``icsus compare``)."""
-    from ..verdict import verdict
+    from ..analysis.verdict import verdict
 
     vd = verdict(ps)
     header, rows = vd.table()

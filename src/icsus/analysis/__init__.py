@@ -1,0 +1,1 @@
+"""One module per analysis: linear, modes, sensitivity, sweep, optimize, gsa, Dask, ride and more."""

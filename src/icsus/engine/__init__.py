@@ -1,0 +1,1 @@
+"""The engine: generated models, statics, the one trajectory builder, simulation, compiled routes."""

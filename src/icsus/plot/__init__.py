@@ -1,0 +1,1 @@
+"""Figure style and saving (the plot layer, below the engine: ARCHITECTURE.md)."""
