@@ -1,7 +1,8 @@
 """The package's architecture as a test: layers, import direction, private names, function size.
 
 The layer map below is the one place the architecture is written down (ARCHITECTURE.md explains
-it): every module of ``src/icsus`` has a layer and the subpackage it lives in. A module may
+it): every module of ``src/icsus`` has a layer and the subpackage it lives in (checked: a module
+outside its subpackage fails, so the layout cannot drift back to flat modules). A module may
 import modules of its own layer or of lower layers only; ``generated/`` (``icsus_generated``) is
 read by the model layer and the documented exceptions; nothing imports sympy or ``derivation``
 at run time except where documented here; no module imports another module's private
@@ -237,6 +238,36 @@ def direction_violations(
     return bad
 
 
+def entry_of(
+    name: str, layer_map: dict[str, tuple[str, str]]
+) -> tuple[str, tuple[str, str]] | None:
+    """The map entry that covers a module: its own, else its package's (as :func:`layer_of`)."""
+    parts = name.split(".")
+    for k in range(len(parts), -1, -1):
+        key = ".".join(parts[:k])
+        if key in layer_map and (k or not name):
+            return key, layer_map[key]
+    return None
+
+
+def layout_violations(src: Path, package: str, layer_map: dict[str, tuple[str, str]]) -> list[str]:
+    """Modules that do not live in the subpackage their map entry gives (and map entries that
+    name a module outside it): ``engine.model`` must be in ``engine/``, a root module at the root."""
+    bad = []
+    names = set(modules(src, package)) | set(layer_map)
+    for name in sorted(names):
+        found = entry_of(name, layer_map)
+        if found is None:
+            continue  # not in the layer map: the direction test says so
+        sub = found[1][1]
+        inside = "." not in name if not sub else name == sub or name.startswith(sub + ".")
+        if not inside:
+            where = name.rpartition(".")[0].replace(".", "/") or "the package root"
+            want = f"{sub}/" if sub else "the package root"
+            bad.append(f"{name or package}: in {where}, its subpackage is {want}")
+    return bad
+
+
 def private_violations(src: Path, package: str) -> list[str]:
     """Private names taken from another module, and private modules imported at all:
     ``from x import _y``, ``x._y`` on an imported module, ``from pkg import _mod``. (Plugins
@@ -332,6 +363,10 @@ def test_the_layer_map_names_only_existing_modules():
     assert {layer for layer, _ in LAYER_MAP.values()} <= set(LAYERS)
 
 
+def test_every_module_lives_in_its_subpackage():
+    assert layout_violations(SRC, PACKAGE, LAYER_MAP) == []
+
+
 def test_no_module_imports_a_private_name_of_another():
     assert private_violations(SRC, PACKAGE) == []
 
@@ -378,6 +413,26 @@ def test_an_upward_import_is_caught(tmp_path):
     assert bad == ["low (core) imports top (analysis), line 2"]
     (src / "pkg" / "new.py").write_text("", encoding="utf-8")
     assert "new: not in the layer map" in direction_violations(src, "pkg", SYNTHETIC)
+
+
+def test_a_module_outside_its_subpackage_is_caught(tmp_path):
+    layout = {
+        "": ("interface", ""),
+        "low": ("core", ""),
+        "eng": ("engine", "eng"),
+        "eng.run": ("engine", "eng"),
+    }
+    files = {"low.py": "", "eng/__init__.py": "", "eng/run.py": "", "eng/more.py": ""}
+    src = _package(tmp_path, files)
+    assert layout_violations(src, "pkg", layout) == []
+    # a module moved back to the root under its old name, with its entry
+    assert layout_violations(src, "pkg", {**layout, "run": ("engine", "eng")}) == [
+        "run: in the package root, its subpackage is eng/"
+    ]
+    # a root module planted in a subpackage
+    assert layout_violations(src, "pkg", {**layout, "eng.low": ("core", "")}) == [
+        "eng.low: in eng, its subpackage is the package root"
+    ]
 
 
 def test_a_private_name_of_another_module_is_caught(tmp_path):
