@@ -320,7 +320,7 @@ def test_python_api_sweep_has_cf_attributes_and_provenance(tmp_path):
     ds = S.sweep(m, li, [S.parse_vary("k1=1e5:2e5:3")], man, ["peak_abs_theta"])
     api = _cf_and_provenance(ds)
     assert ds.attrs["route"] == "discrete" and ds["k1"].attrs["units"] == "N/m"
-    assert ds.attrs["history"].startswith("icsus.analysis.sweep (Python API) in: ")
+    assert ds.attrs["history"].startswith("icsus.sweep (Python API) in: ")  # provenance text kept
     assert "/" not in ds.attrs["history"].split(" in: ")[1].split()[0]  # no folder of the script
     out = tmp_path / "k1.nc"
     assert main([*SWEEP, "--out", str(out), "--quiet"]) == 0
