@@ -297,3 +297,98 @@ def test_braking_force_defaults_to_the_parameter_sets_brake_forces():
     assert b.total_force({"m": 200.0, "g": 9.81}) == pytest.approx(
         maneuvers.DEFAULT_BRAKE_DECEL_G * 200.0 * 9.81
     )
+
+
+# --------------------------------------------------------------------------- compiled road runs
+
+
+def _road_run(m, ps, **kw):
+    return simulate(m, ps, maneuver("road", cls="C", v=20.0), duration=1.0, dt=1e-3, **kw)
+
+
+def test_compiled_rhs_is_the_sx_function_and_its_jacobian():
+    """The C right-hand side of the road runs computes what the SX function does, with the same
+    Jacobian, at random states, inputs and parameters of a linear and an exact model."""
+    import casadi as ca
+
+    from icsus.engine import trajectory as TR
+    from icsus.engine.compiled import compiler
+
+    if compiler() is None:
+        pytest.skip("no C compiler (cc or $CC)")
+    rng = np.random.default_rng(8)
+    for m in (icsus.model("hybrid", wheels="tyred"), icsus.model("conventional", "exact", "tyred")):
+        sx, c = TR.rhs_function(m, True), TR.compiled_rhs(m, True)
+        assert c is not None and c.name() == "rhs"
+        jx, jc = sx.jacobian(), c.jacobian()
+        for _ in range(5):
+            args = [rng.normal(scale=0.05, size=sx.size1_in(i)) for i in range(3)]
+            args[2] = np.abs(args[2]) * 20 + 1.0
+            np.testing.assert_allclose(
+                np.array(c(*args)), np.array(sx(*args)), rtol=1e-12, atol=1e-12
+            )
+            out = np.zeros(sx.size1_out(0))
+            for a, b in zip(jc(*args, out), jx(*args, out), strict=True):
+                np.testing.assert_allclose(ca.DM(a).full(), ca.DM(b).full(), rtol=1e-12, atol=1e-12)
+
+
+def test_road_run_uses_the_compiled_rhs_and_agrees_with_the_virtual_machine(monkeypatch):
+    """A road run integrates the compiled right-hand side (the spy sees it built) and meets the
+    same run on CasADi's virtual machine within the integrator's tolerance; a force manoeuvre
+    does not build it."""
+    from icsus.engine import trajectory as TR
+    from icsus.engine.compiled import compiler
+
+    if compiler() is None:
+        pytest.skip("no C compiler (cc or $CC)")
+    ps = linear_idealization(builtin("sport"))
+    m = icsus.model("hybrid", wheels="tyred")
+    asked: list[bool] = []
+    real = TR.compiled_rhs
+
+    def spy(model, weighted):
+        asked.append(weighted)
+        return real(model, weighted)
+
+    monkeypatch.setattr(TR, "compiled_rhs", spy)
+    fast = _road_run(m, ps)
+    assert asked == [True]
+    simulate(m, ps, "traction-step", duration=0.5)
+    assert asked == [True]
+    monkeypatch.setattr(TR, "compiled_rhs", lambda model, weighted: None)
+    vm = _road_run(m, ps)
+    for k in ("yddot", "theta", "R1", "R2"):
+        scale = np.max(np.abs(vm[k]))
+        assert np.max(np.abs(fast[k] - vm[k])) <= 1e-6 * scale, k
+    assert fast.wk_rms == pytest.approx(vm.wk_rms, rel=1e-7)
+
+
+def test_road_run_without_a_working_compiler_uses_the_virtual_machine(
+    monkeypatch, capsys, tmp_path
+):
+    """No compiler: the road run computes on the virtual machine, silently (as every run did).
+    A broken compiler: one warning line, once, and the run still computes."""
+    from icsus.engine import trajectory as TR
+
+    ps = linear_idealization(builtin("sport"))
+    m = icsus.model("hybrid", wheels="tyred")
+    monkeypatch.setattr(TR, "compiled_rhs", lambda model, weighted: None)
+    want = _road_run(m, ps)
+    monkeypatch.undo()
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    for cc, line in (("no-such-compiler-xyz", None), ("cc -include nonexistent_header_xyz.h", 1)):
+        monkeypatch.setenv("CC", cc)
+        monkeypatch.setattr(TR, "_RHS_WARNED", [])
+        TR.compiled_rhs.cache_clear()
+        try:
+            for _ in range(2):
+                got = _road_run(m, ps)
+                np.testing.assert_array_equal(got["yddot"], want["yddot"])
+        finally:
+            TR.compiled_rhs.cache_clear()
+        err = capsys.readouterr().err
+        if line is None:
+            assert err == ""
+        else:
+            assert err.count("\n") == 1 and "nonexistent_header_xyz.h" in err
+            assert err.startswith("icsus: warning:") and "virtual machine" in err

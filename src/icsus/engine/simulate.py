@@ -652,8 +652,8 @@ def _integrate(run: _Run, traj: Trajectory, chunks, x_init: np.ndarray):
     grid_dt = float(t_out[-1]) / (len(t_out) - 1)
     daes: dict[tuple[float, float], dict] = {}
     for a, b, c0, c1, idx in chunks:
-        if (a, b) not in daes:
-            daes[(a, b)] = traj.dae(a, b)
+        if (a, b) not in daes:  # a road run's many steps pay for the compiled right-hand side
+            daes[(a, b)] = traj.dae(a, b, compiled=man.is_road)
         tout = [float(t_out[i]) for i in idx]
         if not tout or abs(tout[-1] - c1) > tol:
             tout.append(c1)

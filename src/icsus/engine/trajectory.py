@@ -15,6 +15,7 @@ The parameter pipeline of the batch routes lives here too: which names can be va
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
@@ -102,6 +103,39 @@ def rhs_function(model: Model, weighted: bool) -> ca.Function:
     u, p = ca.SX.sym("u", model.nu), ca.SX.sym("p", model.np)
     xdot, zdot, aw = wk_rates(model)(X[: model.nx], X[model.nx : model.nx + nf], u, p)
     return ca.Function("rhs", [X, u, p], [ca.vertcat(xdot, zdot, aw**2)])
+
+
+#: Part of the key of every compiled right-hand side (with the generated C source itself)
+RHS_VERSION = "simulate-rhs-1"
+_RHS_WARNED: list[bool] = []
+
+
+@lru_cache(maxsize=32)
+def compiled_rhs(model: Model, weighted: bool) -> ca.Function | None:
+    """:func:`rhs_function` and its Jacobian, written to C by CasADi and compiled once into the
+    library cache (:func:`icsus.engine.compiled.cached_library`: keyed by the generated model's
+    fingerprint and the C source, verified before every load), or None without a usable C
+    compiler (one warning line when the compiler fails).
+
+    The same operations as the SX function in the same order, without the virtual machine's
+    dispatch: about three times faster per evaluation. :meth:`Trajectory.dae` uses it for the
+    road runs of ``simulate`` (tens of thousands of steps, where a build of a few seconds, paid
+    once per machine, pays); no derivative of it beyond the Jacobian exists, so the batch
+    routes that differentiate through the integrator keep the SX function.
+    """
+    from .compiled import CompileError, compiler, load_library, model_fingerprint
+
+    if compiler() is None:
+        return None
+    f = rhs_function(model, weighted)
+    key = (RHS_VERSION, model_fingerprint(model), model.name, model.kinematics, model.wheels)
+    try:
+        return load_library([f, f.jacobian()], repr((*key, weighted)), "rhs")
+    except CompileError as exc:
+        if not _RHS_WARNED:
+            _RHS_WARNED.append(True)
+            print(f"icsus: warning: {exc}; road runs use CasADi's virtual machine", file=sys.stderr)
+        return None
 
 
 def segments(
@@ -212,18 +246,30 @@ class Trajectory:
                 rows[i] = us[self.signals.names.index(n)]
         return ca.vertcat(*rows)
 
-    def dae(self, t0: float, t1: float) -> dict:
+    def dae(self, t0: float, t1: float, compiled: bool = False) -> dict:
         """The ODE of the segment ``[t0, t1]`` for ``ca.integrator``, time clamped into it.
 
         Entries ``x`` (the state, with the extra states), ``t``, ``p`` (the model parameters,
-        then the magnitudes) and ``ode``.
+        then the magnitudes) and ``ode``. With ``compiled`` (and a C compiler), the model's
+        right-hand side is :func:`compiled_rhs` (no derivatives beyond its Jacobian: for an
+        integration, not for sensitivities through it).
         """
         S, m = self.sym, self.model
         x = S.sym("x", m.nx + self.n_extra)
         t, p, a = S.sym("t"), S.sym("p", m.np), S.sym("a", self.n_magnitudes)
         eps = CLAMP * (t1 - t0)
         tc = ca.fmin(ca.fmax(t, t0 + eps), t1 - eps)
-        rhs = rhs_function(m, self.weighted)(x, self.inputs(tc, a), p)
+        f = compiled_rhs(m, self.weighted) if compiled else None
+        if f is not None and S is ca.SX:  # an external function is called on MX only
+            S = ca.MX
+            x, t, p, a = (
+                S.sym("x", x.shape[0]),
+                S.sym("t"),
+                S.sym("p", m.np),
+                S.sym("a", a.shape[0]),
+            )
+            tc = ca.fmin(ca.fmax(t, t0 + eps), t1 - eps)
+        rhs = (f or rhs_function(m, self.weighted))(x, self.inputs(tc, a), p)
         return {"x": x, "t": t, "p": ca.vertcat(p, a), "ode": rhs}
 
     def breakpoints(self) -> tuple[float, ...]:
