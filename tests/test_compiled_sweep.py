@@ -85,6 +85,7 @@ def test_halving_is_tried_only_where_it_can_pay():
     assert CS._retry(err).tolist() == [False, False, True, True, True, False, False, False, False]
 
 
+@pytest.mark.slow
 def test_kinked_variants_skip_the_halvings(monkeypatch):
     """The bounded linear hybrid under braking at 1e-8: its asymmetric dampers switch at times that
     differ between variants, so some estimates are far above 32. No variant runs a halving its

@@ -363,6 +363,7 @@ def test_road_run_uses_the_compiled_rhs_and_agrees_with_the_virtual_machine(monk
     assert fast.wk_rms == pytest.approx(vm.wk_rms, rel=1e-7)
 
 
+@pytest.mark.slow
 def test_road_run_without_a_working_compiler_uses_the_virtual_machine(
     monkeypatch, capsys, tmp_path
 ):
