@@ -229,3 +229,26 @@ def test_every_command_and_export_target_carries_its_own_label():
     assert {"export c", "export mjcf"} <= set(leaves)
     for name, parser in leaves.items():
         assert parser.get_default("command_label") == f"icsus {name}", name
+
+
+#: What a command's start does not import: each costs a fifth to half a second of every command
+#: (``make bench`` reports ``cli_start_s``); the commands that use them import them when they do.
+_LATE_IMPORTS = ("scipy.signal", "scipy.optimize", "scipy.interpolate", "scipy.stats", "sympy")
+
+
+def test_command_start_leaves_the_heavy_modules_for_the_commands_that_use_them():
+    """The parser of every command is built (as ``icsus --version`` does) without importing
+    :data:`_LATE_IMPORTS`; the planted import shows the probe sees one."""
+    probe = (
+        "import sys, icsus.cli; icsus.cli.build_parser(); {plant}"
+        "print(' '.join(m for m in {late} if m in sys.modules))"
+    )
+    for plant, want in (("", ""), ("import scipy.signal; ", "scipy.signal")):
+        code = probe.format(plant=plant, late=_LATE_IMPORTS)
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+        assert out.returncode == 0, out.stderr
+        assert out.stdout.strip().split(" ")[: 1 if want else 0] == ([want] if want else []), (
+            out.stdout
+        )
+        if not want:
+            assert out.stdout.strip() == ""

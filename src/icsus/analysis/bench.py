@@ -377,6 +377,20 @@ def _road() -> dict:
     }
 
 
+def cli_start_s(repeats: int = 5) -> dict:
+    """``cli_start_s``: the wall time of ``icsus --version`` in a new interpreter (imports and
+    the command parser: what every command pays before it works), the least of ``repeats``."""
+    walls = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        subprocess.run(
+            [sys.executable, "-m", "icsus", "--version"], check=True, capture_output=True
+        )
+        walls.append(time.perf_counter() - t0)
+    print(f"\ncommand start (icsus --version, least of {repeats}): {min(walls):.2f} s")
+    return {"cli_start_s": min(walls)}
+
+
 def explore_update_ms(repeats: int = 7) -> dict:
     """``explore_update_ms``: one slider update of :class:`icsus.explore.Explorer` (the set
     re-validated, modes with their AD sensitivities, road FRF, spectral ride, the three
@@ -457,6 +471,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ex = _exact(ps, man, rng)
     road = _road()
     explore = explore_update_ms()
+    start = cli_start_s()
     bnd = bounded(ps, rng)
     naive_s = float(np.mean([r["naive_s"] for r in lin.values()]))
     lin_wall = float(np.mean([r["wall"] for r in lin.values()]))
@@ -479,6 +494,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 **blas,
                 **road,
                 **explore,
+                **start,
                 **bnd,
             }
         )

@@ -19,7 +19,6 @@ from typing import Any
 import casadi as ca
 import numpy as np
 import scipy.linalg as sla
-from scipy.optimize import linear_sum_assignment
 
 from ..engine.model import Model
 from ..engine.model import model as _load_model
@@ -296,6 +295,8 @@ def _mac(phi: np.ndarray, u: np.ndarray) -> np.ndarray:
 
 
 def _analyse(A: np.ndarray, model_name: str, rigid_tol: float, weights: np.ndarray) -> _Analysis:
+    from scipy.optimize import linear_sum_assignment  # late: a fifth of a second at every start
+
     Kt, _ = _split(A, model_name)
     n = Kt.shape[0]
     lam_c, psi_c, phi_c = sla.eig(Kt, left=True, right=True)

@@ -11,7 +11,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy import integrate
 from scipy import linalg as scipy_linalg
 from scipy.special import ndtr
 
@@ -521,6 +520,14 @@ _ACCELERATIONS = (
 )
 
 
+def _simpson(y, x) -> float:
+    """``scipy.integrate.simpson(y, x=x)``, imported late: scipy.integrate imports scipy.optimize,
+    a fifth of a second of every command's start."""
+    from scipy.integrate import simpson
+
+    return simpson(y, x=x)
+
+
 def _unconverged(
     m: Model,
     ss: StateSpace,
@@ -544,7 +551,7 @@ def _unconverged(
         gz = road_psd(f / v, "A") / v  # the class scales every quantity alike
         parts.append(
             {
-                k: float(integrate.simpson(np.abs(h) ** 2 * gz * f, x=np.log(f)))
+                k: float(_simpson(np.abs(h) ** 2 * gz * f, np.log(f)))
                 for k, h in _transfer(ss, params, f, v).items()
             }
         )
@@ -723,7 +730,7 @@ def ride_spectral(
         f = np.geomspace(lo, hi, n)
         gz = road_temporal_psd(f, cls, v)
         psd = {k: np.abs(h) ** 2 * gz for k, h in _transfer(ss, params, f, v).items()}
-        rms = {k: math.sqrt(integrate.simpson(p * f, x=np.log(f))) for k, p in psd.items()}
+        rms = {k: math.sqrt(_simpson(p * f, np.log(f))) for k, p in psd.items()}
         psd["road"] = gz
         return f, psd, rms
 
@@ -740,7 +747,7 @@ def ride_spectral(
     else:
         raise IcsusError(f"the ride integrals did not converge on {n} points (change {change:.2g})")
     h = road_response(ss, params, f, v, ["theta"])["theta"]
-    theta_rms = math.sqrt(integrate.simpson(np.abs(h) ** 2 * psd["road"] * f, x=np.log(f)))
+    theta_rms = math.sqrt(_simpson(np.abs(h) ** 2 * psd["road"] * f, np.log(f)))
     return case.result(
         "spectral", rms, f, psd, {"n": n, "rel_change": change}, params=params, theta_rms=theta_rms
     )

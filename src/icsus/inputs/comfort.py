@@ -6,7 +6,6 @@ import math
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import signal
 
 from ..errors import IcsusError
 
@@ -183,6 +182,8 @@ def _check_samples(a: ArrayLike) -> NDArray[np.float64]:
 
 
 def _sos(kind: str, fs_hz: float) -> NDArray[np.float64]:
+    from scipy import signal  # late: scipy.signal costs half a second of every command's start
+
     rows = []
     for num, den in _factors(kind, fs_hz=fs_hz):
         b, a = signal.bilinear(num, den, fs=fs_hz)
@@ -224,6 +225,8 @@ def weight_signal(a: ArrayLike, fs_hz: float, kind: str = "Wk") -> NDArray[np.fl
     _constants(kind)
     fs = _check_fs(fs_hz, kind)
     x = _check_samples(a)
+    from scipy import signal
+
     return signal.sosfilt(_sos(kind, fs), x)
 
 

@@ -9,7 +9,6 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import CubicSpline, make_interp_spline
 
 from ..errors import ManeuverError, ParameterError
 
@@ -320,6 +319,8 @@ class RoadInput:
                     f"wheels start on the profile, got {x_front0_m!r}"
                 )
         self._x0, self._x1 = float(x[0]), float(x[-1])
+        from scipy.interpolate import CubicSpline
+
         self._z = CubicSpline(x, z)
         self._dzdx = self._z.derivative()
 
@@ -513,6 +514,8 @@ def envelope(x_m: ArrayLike, z_m: ArrayLike, patch_m: float) -> NDArray[np.float
         raise ManeuverError("x_m must be strictly increasing")
     if length == 0.0:
         return z.copy()
+    from scipy.interpolate import make_interp_spline
+
     antiderivative = make_interp_spline(x, z, k=3).antiderivative()
     half = 0.5 * length
     lo = np.maximum(x - half, x[0])
