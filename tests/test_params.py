@@ -433,3 +433,36 @@ def test_parameter_metadata_is_the_derivation_symbol_table():
         assert sym.kind == spec.kind, name
         assert spec.description == sym.description, name
         assert ureg.Quantity(1.0, spec.unit).to(sym.unit_str.replace("^", "**")).magnitude == 1.0
+
+
+# --- the unit registry's cache ---
+
+
+def _fresh_registry(monkeypatch, cache_home):
+    from icsus import quantity
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(cache_home))
+    monkeypatch.setattr(quantity, "_UREG", None)
+    return quantity.registry(), quantity.units_cache()
+
+
+def test_unit_registry_is_cached_outside_the_checkout_and_trusted_for_nothing(
+    monkeypatch, tmp_path
+):
+    """pint keeps the parsed registry in the user cache (a second start reads it); a damaged
+    cache file is removed and the registry parsed again; a file where the cache folder goes is
+    left alone. The units are right every time."""
+    ureg, folder = _fresh_registry(monkeypatch, tmp_path / "a")
+    assert folder.parent == tmp_path / "a" / "icsus" and any(folder.glob("*.pickle"))
+    assert ureg("50 N/mm").to("N/m").magnitude == pytest.approx(50e3)
+    for f in folder.glob("*.pickle"):
+        f.write_bytes(b"damaged")
+    ureg, folder = _fresh_registry(monkeypatch, tmp_path / "a")
+    assert not folder.exists()  # removed: the next start writes it again
+    assert ureg("50 N/mm").to("N/m").magnitude == pytest.approx(50e3)
+    ureg, folder = _fresh_registry(monkeypatch, tmp_path / "a")
+    assert any(folder.glob("*.pickle"))
+    (tmp_path / "b").write_text("a file, not a folder")
+    ureg, folder = _fresh_registry(monkeypatch, tmp_path / "b")
+    assert (tmp_path / "b").read_text() == "a file, not a folder"
+    assert ureg("3 kg").to("g").magnitude == pytest.approx(3000.0)
