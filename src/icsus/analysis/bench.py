@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from ..engine.model import model as _model
+from ..engine.trajectory import batch, variant_vectors
 from ..inputs.maneuvers import maneuver
 from ..inputs.metrics import SIGNALS, metric_values
 from ..params import builtin, linear_idealization
@@ -128,20 +129,33 @@ def _timed(fn: Callable[[], np.ndarray]) -> tuple[np.ndarray, float]:
     return out, time.perf_counter() - t0
 
 
+def variant_params(name: str, kinematics: str, ps, names, vals, man) -> list[dict[str, float]]:
+    """Each variant's whole parameter mapping (with the manoeuvre's magnitudes) as every batch
+    route builds it (:func:`icsus.engine.trajectory.variant_vectors`): the set's derived defaults
+    follow the varied values (``c1_rebound`` follows ``c1`` in the linear idealization), which
+    overriding the varied keys alone would not do."""
+    m, bm = _model(name, kinematics=kinematics), batch(man)
+    P, A = variant_vectors(m, bm, ps, names, np.asarray(vals, dtype=float))
+    return [
+        dict(zip(m.parameter_names, P[:, j], strict=True))
+        | dict(zip(bm.inputs, A[:, j], strict=True))
+        for j in range(P.shape[1])
+    ]
+
+
 def _naive(
     name: str, kinematics: str, ps, names, vals, ref, man, n: int
 ) -> tuple[float, float, float]:
     """Route (a) at its loosest adequate tolerance: ``(rtol, s per variant, err)``."""
+    pms = variant_params(name, kinematics, ps, names, vals[:n], man)
 
     def run(rtol: float) -> np.ndarray:
         f = naive_route(name, kinematics, rtol)
-        return np.array([f({**ps, **dict(zip(names, v, strict=True))}, man) for v in vals[:n]])
+        return np.array([f(pm, man) for pm in pms])
 
     rtol, _ = loosest_tolerance(run, ref[:n], TOLERANCES[:-1])
     f = naive_route(name, kinematics, rtol)
-    out, wall = _timed(
-        lambda: np.array([f({**ps, **dict(zip(names, v, strict=True))}, man) for v in vals[:n]])
-    )
+    out, wall = _timed(lambda: np.array([f(pm, man) for pm in pms]))
     return rtol, wall / n, _rel(out, ref[:n])
 
 
