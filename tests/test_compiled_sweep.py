@@ -3,8 +3,6 @@ and results independent of how the variants are chunked (in process and on Dask)
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 import pytest
 
@@ -76,43 +74,6 @@ def test_variant_beyond_the_schedule_goes_to_cvodes():
     got, cvodes = _eval(vals, method="compiled"), _eval(vals, method="integrate")
     np.testing.assert_array_equal(got[1], cvodes[1])  # the CVODES route's own bits
     assert not np.array_equal(got[0], cvodes[0])  # while the accepted one is compiled
-
-
-def test_halving_is_tried_only_where_it_can_pay():
-    """A halving divides a smooth step's estimate by about 32: a variant runs again only when its
-    estimate is above 1 and at most 32; larger ones (a kink inside a step) go to CVODES at once."""
-    err = np.array([0.5, 1.0, 1.01, 31.9, 32.0, 32.1, 1e3, np.inf, np.nan])
-    assert CS._retry(err).tolist() == [False, False, True, True, True, False, False, False, False]
-
-
-@pytest.mark.slow
-def test_kinked_variants_skip_the_halvings(monkeypatch):
-    """The bounded linear hybrid under braking at 1e-8: its asymmetric dampers switch at times that
-    differ between variants, so some estimates are far above 32. No variant runs a halving its
-    own estimate rules out, each variant's route is its own (the same bits alone and in a
-    batch), and the results meet CVODES at 1e-12."""
-    model = icsus.model("hybrid")
-    man = SW.maneuver("braking", duration=2.0, n_samples=201)
-    vals = np.array([PS["H"], PS["k1"]]) * np.random.default_rng(0).uniform(0.7, 1.3, (8, 2))
-    calls: list[np.ndarray] = []
-    real = CS._call
-
-    def spy(f, args, tol, man, nrows, workers):
-        S, err = real(f, args, tol, man, nrows, workers)
-        calls.append(err.copy())
-        return S, err
-
-    monkeypatch.setattr(CS, "_call", spy)
-    got = SW.evaluate(model, PS, ["H", "k1"], vals, man, METRICS, method="compiled", tol=1e-8)
-    assert len(calls) >= 2 and calls[0].size == len(vals)
-    for before, after in itertools.pairwise(calls):  # each halving runs exactly the retried ones
-        assert after.size == int(np.count_nonzero(CS._retry(before)))
-    assert np.any(calls[0] > CS._HALVING_GAIN)  # the planted case: kinks the rule sends on
-    alone = [SW.evaluate(model, PS, ["H", "k1"], v[None], man, METRICS, method="compiled",
-                         tol=1e-8)[0] for v in vals]  # fmt: skip
-    np.testing.assert_array_equal(np.array(alone), got)
-    ref = SW.evaluate(model, PS, ["H", "k1"], vals, man, METRICS, method="integrate", tol=1e-12)
-    np.testing.assert_allclose(got, ref, rtol=1e-5)
 
 
 def test_a_schedule_the_base_cannot_meet_sends_every_variant_to_cvodes():

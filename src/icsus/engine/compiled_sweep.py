@@ -20,12 +20,11 @@ stability region. When the base set itself cannot meet the tolerance in some int
 does not run at all and every variant goes to CVODES. Otherwise every variant runs that
 schedule and reports its own largest local error
 estimate; a variant whose estimate exceeds the tolerance runs again with every step halved, up
-to three times, while halving can still pay: a halving divides a smooth step's estimate by
-about 2**5 = 32, so a variant runs again only when its estimate is at most 32. A larger one
-comes from a kink inside a step (an asymmetric damper switching between compression and
-rebound, a stop's contact, at times that differ between variants), which a halving divides by
-only 2-4 for twice the work; such a variant is not accepted at once, and one that still fails
-after three halvings is not accepted either (the caller integrates them with CVODES). Because the schedule depends only on the base set and every variant is
+to three times, and if it still fails it is not accepted (the caller integrates it with
+CVODES). A variant is not sent to CVODES sooner, even when a kink inside a step (an asymmetric
+damper switching between compression and rebound, a stop's contact) sets its estimate: CVODES
+at the same tolerance is the less accurate route (``make bench``: the exact hybrid's sweep then
+needs 1e-8 instead of 1e-6 to meet its 1e-6 target, ten times the time). Because the schedule depends only on the base set and every variant is
 computed and judged by itself, a variant's result does not depend on which other variants
 share its batch: results are the same bits whatever the chunking
 (``tests/test_compiled_sweep.py``).
@@ -84,9 +83,6 @@ _STABLE = 2.0
 _MAX_SUB = 64  # most substeps in one interval
 _BLOCK = 32  # variants per mapped call (CasADi's map set-up grows faster than its size)
 _LEVELS = 4  # the schedule, then halved steps up to three times, before CVODES takes over
-#: A variant runs again with halved steps only when its error estimate is at most this (what a
-#: halving divides a smooth step's estimate by, 2**5)
-_HALVING_GAIN = 32.0
 _WARNED: list[bool] = []
 
 
@@ -390,9 +386,9 @@ def batch_signals(
     (S, ok) : (ndarray (n_variants, len(SIGNALS), n_samples), ndarray of bool) or None
         The :data:`icsus.inputs.metrics.SIGNALS` on the grid (NaN in the rows ``metrics`` do not
         read); ``ok`` is False for a variant whose local
-        error estimate exceeded ``tol`` and halving the steps could not pay (the module
-        docstring), or even with the steps halved three times (its signals must be computed by
-        another route).
+        error estimate exceeded ``tol`` even with the steps halved three times, or every
+        variant when the base set misses ``tol`` on the finest schedule (their signals must be
+        computed by another route).
 
     Raises
     ------
@@ -410,7 +406,7 @@ def batch_signals(
     f = _compiled(model, man, rows, steps)
     S, err = _call(f, [P, Amag, X0], tol, man, len(SIGNALS), workers)
     ok = err <= 1.0
-    todo = np.flatnonzero(_retry(err))
+    todo = np.flatnonzero(~ok)
     for level in range(1, _LEVELS):  # variants the schedule does not satisfy: twice the steps
         if not todo.size:
             break
@@ -418,14 +414,8 @@ def batch_signals(
         args = [P[:, todo], Amag[:, todo], X0[:, todo]]
         S[todo], err = _call(f, args, tol, man, len(SIGNALS), workers)
         ok[todo] = err <= 1.0
-        todo = todo[_retry(err)]
+        todo = todo[err > 1.0]
     return S.transpose(0, 2, 1), ok  # a view (n, SIGNALS, n_samples): no copy
-
-
-def _retry(err: np.ndarray) -> np.ndarray:
-    """Which variants run again with halved steps: each by its own estimate, above the tolerance
-    (``err > 1``) but at most :data:`_HALVING_GAIN`."""
-    return (err > 1.0) & (err <= _HALVING_GAIN)
 
 
 def _call(f: ca.Function, args, tol: float, man: Maneuver, nrows: int, workers: int):
