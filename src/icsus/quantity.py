@@ -18,12 +18,12 @@ with a :class:`~icsus.errors.ParameterError` naming the input.
 
 from __future__ import annotations
 
-import os
 import re
 import shutil
 from pathlib import Path
 
 from .errors import ParameterError
+from .io import user_cache
 
 __all__ = [
     "parse_quantity",
@@ -77,8 +77,7 @@ def units_cache() -> Path:
     (default ``~/.cache``), outside any checkout."""
     import pint
 
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "icsus" / f"units-{pint.__version__}"
+    return user_cache(f"units-{pint.__version__}")
 
 
 def as_number(value, label: str = "value") -> float:

@@ -20,6 +20,7 @@ from pathlib import Path
 import casadi as ca
 
 from ..errors import IcsusError, SimulationError
+from ..io import user_cache
 from .model import Model
 
 __all__ = [
@@ -318,8 +319,7 @@ def model_fingerprint(model: Model) -> str:
 
 def cache_dir() -> Path:
     """Where compiled libraries are kept: ``$XDG_CACHE_HOME/icsus/compiled`` (default ``~/.cache``)."""
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "icsus" / "compiled"
+    return user_cache("compiled")
 
 
 _FALLBACK: dict[str, Path] = {}  # the private folder used when the cache cannot be written

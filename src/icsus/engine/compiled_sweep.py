@@ -15,18 +15,15 @@ parameter set, by the usual embedded-error controller at a tenth of the toleranc
 to the grid: a step covers 1, 2, 3, 4, 6, 8, 12, ... sample intervals, or one interval split
 into a power-of-two number of substeps, and never crosses an input breakpoint (the end of a
 ramp); the longest step keeps variants up to about 1.5 times as stiff as the base inside DOPRI5's
-stability region. When the base set itself cannot meet the tolerance in some interval, even in
-64 substeps (a stop or damper kink too sharp for explicit steps at this tolerance), the route
-does not run at all and every variant goes to CVODES. Otherwise every variant runs that
-schedule and reports its own largest local error
-estimate; a variant whose estimate exceeds the tolerance runs again with every step halved, up
-to three times, and if it still fails it is not accepted (the caller integrates it with
-CVODES). A variant is not sent to CVODES sooner, even when a kink inside a step (an asymmetric
-damper switching between compression and rebound, a stop's contact) sets its estimate: CVODES
-at the same tolerance is the less accurate route (``make bench``: the exact hybrid's sweep then
-needs 1e-8 instead of 1e-6 to meet its 1e-6 target, ten times the time). Because the schedule depends only on the base set and every variant is
-computed and judged by itself, a variant's result does not depend on which other variants
-share its batch: results are the same bits whatever the chunking
+stability region. When the base set itself misses the tolerance in some interval even in 64
+substeps (a stop or damper kink too sharp for explicit steps at this tolerance), the route does
+not run at all and every variant goes to CVODES. Otherwise every variant runs that schedule and
+reports its own largest local error estimate; a variant whose estimate exceeds the tolerance
+runs again with every step halved, up to three times, and if it still fails it is not accepted
+(the caller integrates it with CVODES, which at the same tolerance is the less accurate route,
+so a variant is not sent there sooner). Because the schedule depends only on the base set and
+every variant is computed and judged by itself, a variant's result does not depend on which
+other variants share its batch: results are the same bits whatever the chunking
 (``tests/test_compiled_sweep.py``).
 """
 
@@ -210,8 +207,9 @@ def schedule(
 def _design(
     model: Model, man: Maneuver, p_base: np.ndarray, a_base: np.ndarray, tol: float
 ) -> tuple[tuple[tuple[int, int], ...], bool]:
-    """``(schedule, met)``: the schedule, and whether every step of it met the design tolerance
-    on the base variant (False when an interval needed more than :data:`_MAX_SUB` substeps)."""
+    """``(schedule, met)``: the schedule, and whether the base variant meets ``tol`` on it (False
+    when an interval misses ``tol`` itself, not only the design margin :data:`_SAFETY`, even in
+    :data:`_MAX_SUB` substeps)."""
     iu = tuple(model.input_names.index(s) for s in man.inputs)
     x = start_state(model, np.asarray(p_base, dtype=float))[0]
     u0 = np.zeros(model.nu)
@@ -240,7 +238,7 @@ def _design(
         e = float(e)
         h = man.dt * m if m > 1 else man.dt / n
         if e <= 1.0 or (m == 1 and n == _MAX_SUB):
-            met &= e <= 1.0 / _SAFETY  # the base meets tol itself, if not with the margin
+            met &= e <= 1.0 / _SAFETY  # e is scaled by the design tolerance
             steps.append((m, n))
             x, k1, k = np.array(xn).ravel(), np.array(kn).ravel(), k + m
             h_opt = h * min(4.0, max(0.2, 0.9 * max(e, 1e-12) ** -0.2))

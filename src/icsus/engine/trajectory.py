@@ -128,9 +128,16 @@ def compiled_rhs(model: Model, weighted: bool) -> ca.Function | None:
     if compiler() is None:
         return None
     f = rhs_function(model, weighted)
-    key = (RHS_VERSION, model_fingerprint(model), model.name, model.kinematics, model.wheels)
+    key = (
+        RHS_VERSION,
+        model_fingerprint(model),
+        model.name,
+        model.kinematics,
+        model.wheels,
+        weighted,
+    )
     try:
-        return load_library([f, f.jacobian()], repr((*key, weighted)), "rhs")
+        return load_library([f, f.jacobian()], repr(key), "rhs")
     except CompileError as exc:
         if not _RHS_WARNED:
             _RHS_WARNED.append(True)
@@ -254,21 +261,13 @@ class Trajectory:
         right-hand side is :func:`compiled_rhs` (no derivatives beyond its Jacobian: for an
         integration, not for sensitivities through it).
         """
-        S, m = self.sym, self.model
+        m = self.model
+        f = compiled_rhs(m, self.weighted) if compiled else None
+        S = self.sym if f is None else ca.MX  # an external function is called on MX only
         x = S.sym("x", m.nx + self.n_extra)
         t, p, a = S.sym("t"), S.sym("p", m.np), S.sym("a", self.n_magnitudes)
         eps = CLAMP * (t1 - t0)
         tc = ca.fmin(ca.fmax(t, t0 + eps), t1 - eps)
-        f = compiled_rhs(m, self.weighted) if compiled else None
-        if f is not None and S is ca.SX:  # an external function is called on MX only
-            S = ca.MX
-            x, t, p, a = (
-                S.sym("x", x.shape[0]),
-                S.sym("t"),
-                S.sym("p", m.np),
-                S.sym("a", a.shape[0]),
-            )
-            tc = ca.fmin(ca.fmax(t, t0 + eps), t1 - eps)
         rhs = (f or rhs_function(m, self.weighted))(x, self.inputs(tc, a), p)
         return {"x": x, "t": t, "p": ca.vertcat(p, a), "ode": rhs}
 

@@ -29,7 +29,16 @@ __all__ = [
     "plan_output",
     "safe_file_target",
     "describe_kind",
+    "user_cache",
 ]
+
+
+def user_cache(name: str) -> Path:
+    """The folder of one of icsus's caches: ``$XDG_CACHE_HOME/icsus/<name>`` (default
+    ``~/.cache``), outside any checkout. Not created here."""
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "icsus" / name
+
 
 #: Suffixes that name a file, never a folder, in ``--out`` (a command's own suffix is its file).
 FILE_SUFFIXES = frozenset(
