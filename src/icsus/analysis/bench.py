@@ -256,10 +256,15 @@ def _linear(ps, man, name: str, wall: float) -> dict:
 def _exact(ps, man, rng) -> dict:
     """The exact-kinematics hybrid: naive, CVODES mapped and the compiled batched route.
 
-    The exact interconnected model is left out: on ``sport`` its pitch is statically unstable
-    (the geometric stiffness of the static loads, see ``icsus modes --model interconnected
-    --kinematics exact``), so a 20 s run grows like exp(3.3 t) and leaves the model's validity.
+    It runs on the linear idealization of ``ps`` (:func:`icsus.params.linear_idealization`:
+    no end stops, symmetric dampers): this figure is the cost of the exact kinematics, as it was
+    before the stops joined ``sport``; a kinked element law needs tolerances two decades
+    tighter, and its cost is :func:`bounded`'s figure. The exact interconnected model is left
+    out: on ``sport`` its pitch is statically unstable (the geometric stiffness of the static
+    loads, see ``icsus modes --model interconnected --kinematics exact``), so a 20 s run grows
+    like exp(3.3 t) and leaves the model's validity.
     """
+    ps = linear_idealization(ps)
     m = _model("hybrid", kinematics="exact")
     names = VARIED["hybrid"]
     base = np.array([ps[n] for n in names])
@@ -273,7 +278,9 @@ def _exact(ps, man, rng) -> dict:
         )
 
     rtol, naive_s, naive_err = _naive("hybrid", "exact", ps, names, vals[ref_idx], ref, man, 10)
-    print("\nhybrid (exact kinematics), varied k1, k2, c1, c2 by +-20 %:")
+    print(
+        "\nhybrid (exact kinematics, the linear idealization of the set), varied k1, k2, c1, c2 by +-20 %:"
+    )
     _row("(a) lambdify + solve_ivp (DOP853)", naive_s, naive_s, naive_err, f"rtol {rtol:g}")
     sub = ref_idx[:40]  # tolerance search on 40 variants, then checked on all 200
     cv_tol, _ = loosest_tolerance(route("integrate", sub), ref[:40])
