@@ -35,6 +35,7 @@ from IPython.display import Image, display
 
 from icsus.analysis import steering as st
 from icsus.errors import ParameterError
+from icsus.plot.steering import plot_linkage, plot_travel_curves
 
 # figures go to out/ next to this notebook (its working directory when Jupyter, jupytext
 # --execute or nbclient run it); ICSUS_NOTEBOOK_OUT, when set, is where they go instead
@@ -119,7 +120,7 @@ check(
     relay["caster_range_deg"] > rec["caster_range_deg"],
 )
 assert rec["loop_closure_residual"] < 1e-12  # the solver's own contract, on any set
-st.plot_linkage(res, FIGS / "05_linkage.png")
+plot_linkage(res, FIGS / "05_linkage.png")
 display(Image(filename=str(FIGS / "05_linkage.png")))
 
 # %% [markdown]
@@ -152,7 +153,7 @@ check(
 
 # %%
 designs = {"four-rod (thesis)": four, "parallelogram": res, "parallelogram optimized": res_opt}
-st.plot_travel_curves(designs, FIGS / "05_travel.png")
+plot_travel_curves(designs, FIGS / "05_travel.png")
 display(Image(filename=str(FIGS / "05_travel.png")))
 display(
     pd.DataFrame(

@@ -51,6 +51,8 @@ LAYER_MAP: dict[str, tuple[str, str]] = {
     "plot": ("plot", "plot"),
     "plot.plotting": ("plot", "plot"),
     "plot.sideview": ("plot", "plot"),
+    # the figures moving out of the analyses: above them until plot moves above analysis
+    "plot.steering": ("interface", "plot"),
     # engine: the generated models and the one trajectory builder
     "engine": ("engine", "engine"),
     "engine.model": ("engine", "engine"),

@@ -212,13 +212,14 @@ def run(args: argparse.Namespace) -> int:
         text = table(rec)
     if out is not None:
         from ..analysis.sweep import save_dataset
+        from ..plot.steering import plot_curves, plot_linkage
 
         nc, js, linkage, delta = OUT_FILES
         with out.staging() as folder:
             save_dataset(res.to_xarray(), folder / nc)
             (folder / js).write_text(dumps_json(rec), encoding="utf-8")
-            _st.plot_linkage(res, folder / linkage)
-            _st.plot_curves(res, folder / delta)
+            plot_linkage(res, folder / linkage)
+            plot_curves(res, folder / delta)
     if args.json:
         emit_json(rec)
     elif not args.quiet:

@@ -194,7 +194,7 @@ def conclusions(nums: SteeringNumbers) -> list[str]:
 
 def render(rep: Report, nums: SteeringNumbers) -> None:
     """Table of every layout and the optimum, figures of the linkage and against travel."""
-    from ..analysis import steering as st
+    from ..plot.steering import plot_curves, plot_linkage, plot_travel_curves
 
     rep.heading("Steering linkage (thesis §6)")
     rep.para(
@@ -248,7 +248,7 @@ def render(rep: Report, nums: SteeringNumbers) -> None:
     if res:
         if nums.default in res:
             path = rep.figures / "steering_linkage.png"
-            st.plot_linkage(res[nums.default], path)
+            plot_linkage(res[nums.default], path)
             rep.figure(
                 path,
                 f"The {nums.default} linkage straight ahead at full droop, static and full bump.",
@@ -256,7 +256,7 @@ def render(rep: Report, nums: SteeringNumbers) -> None:
         curves = {k: res[k] for k in (THESIS, nums.default) if k in res}
         curves[f"{nums.default} optimized"] = nums.figure_data["optimum"]
         path = rep.figures / "steering_travel.png"
-        st.plot_travel_curves(curves, path)
+        plot_travel_curves(curves, path)
         rep.figure(
             path,
             "Bump steer (straight ahead and at the locks), trail and caster against travel: the "
@@ -266,7 +266,7 @@ def render(rep: Report, nums: SteeringNumbers) -> None:
             if r is None:
                 continue
             path = rep.figures / f"steering_delta_{key}.png"
-            st.plot_curves(r, path)
+            plot_curves(r, path)
             rep.figure(path, f"Steer angle and bump steer against travel, {nums.default} {key}.")
     for text in conclusions(nums):
         rep.conclude(text)
