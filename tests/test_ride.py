@@ -309,8 +309,9 @@ def test_time_method_agrees_with_spectral_within_statistical_error(wheels):
 
 
 def test_carpet_points_are_single_ride_runs(tmp_path):
-    from icsus.analysis.ride import carpet_plot, ride_carpet
+    from icsus.analysis.ride import ride_carpet
     from icsus.analysis.sweep import parse_vary
+    from icsus.plot.ride import carpet_plot
 
     ps = icsus.builtin("sport")
     varies = [parse_vary("k1=120e3:240e3:2"), parse_vary("c2=10e3:20e3:3")]
@@ -401,8 +402,9 @@ def test_unstable_linearization_has_no_stationary_rms(capsys):
 
 
 def test_psd_compare_and_multi_carpet_figures(tmp_path):
-    from icsus.analysis.ride import carpet_plot, psd_compare_plot, ride_carpet
+    from icsus.analysis.ride import ride_carpet
     from icsus.analysis.sweep import parse_vary
+    from icsus.plot.ride import carpet_plot, psd_compare_plot
 
     ps = icsus.builtin("sport")
     res = [ride_spectral(icsus.model(n), ps, "C", 20.0) for n in ("conventional", "hybrid")]

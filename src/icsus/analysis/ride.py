@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import math
 import numbers
-import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -49,8 +47,6 @@ __all__ = [
     "road_temporal_psd",
     "CARPET_QUANTITIES",
     "ride_carpet",
-    "carpet_plot",
-    "psd_compare_plot",
 ]
 
 #: Default frequency band of the ride integrals [Hz] (ISO 2631-1 evaluates 0.5-80 Hz).
@@ -332,32 +328,6 @@ class RideResult:
         if self.vdv_seat is not None:
             ds.attrs["vdv_seat"] = float(self.vdv_seat)
         return ds
-
-    def plot(self, path: str | os.PathLike) -> Path:
-        """Log-log PSDs of the seat accelerations, wheel loads and travel, as a PNG."""
-        from ..plot import plotting as pl
-
-        groups = (
-            ("acceleration", ("cg_accel", "seat_accel", "seat_wk_accel", "seat_wd_accel_x")),
-            ("dynamic load coefficient", ("R1_dlc", "R2_dlc")),
-            ("suspension travel", ("travel1", "travel2")),
-        )
-        with pl.style():
-            fig, axes = pl.figure(1, len(groups), squeeze=False, figsize=(15, 4))
-            for ax, (title, names) in zip(axes[0], groups, strict=True):
-                for k in names:
-                    if k in self.psd and math.isfinite(self.rms[k]):
-                        ax.loglog(self.f, self.psd[k], label=f"{k}: RMS {self.rms[k]:.3g}")
-                ax.set_xlabel(pl.axis_label("frequency f", "Hz"))
-                ax.set_ylabel(f"PSD [({RIDE_QUANTITIES[names[0]][0]})^2/Hz]")
-                ax.set_title(title, fontsize=10)
-                ax.legend(loc="best", fontsize=8)
-            fig.suptitle(
-                f"{self.model}: ISO 8608 class {self.road_class}, {self.speed:g} m/s "
-                f"({self.method}, {self.band[0]:g}-{self.band[1]:g} Hz)",
-                fontsize=11,
-            )
-            return pl.save_figure(fig, path)
 
 
 def _label(m: Model) -> str:
@@ -1013,70 +983,3 @@ def ride_carpet(
             "kinematics": ", ".join(sorted({m.kinematics for m in ms})),
         },
     )
-
-
-def carpet_plot(ds, path: str | os.PathLike, *, title: str | None = None) -> Path:
-    """Carpet plot of :func:`ride_carpet`: seat Wk RMS against the worse wheel's DLC.
-
-    ``ds`` is one carpet dataset or a sequence of them (e.g. each layout over its own
-    parameters). One curve per value of each parameter (the carpet's threads: solid with the
-    first parameter fixed, dashed with the second), one colour per layout.
-    """
-    from ..plot import plotting as pl
-
-    sets = [ds] if hasattr(ds, "data_vars") else list(ds)
-    with pl.style():
-        fig, ax = pl.figure(1, 1, figsize=(7.5, 5.5))
-        colour = 0
-        for one in sets:
-            n1, n2 = (d for d in one["seat_wk_accel"].dims if d != "layout")
-            for lay in one["layout"].values:
-                c = f"C{colour}"
-                colour += 1
-                x = one["dlc_max"].sel(layout=lay).values
-                y = one["seat_wk_accel"].sel(layout=lay).values
-                for a in range(x.shape[0]):
-                    ax.plot(x[a], y[a], "-", color=c, lw=1.0)
-                for b in range(x.shape[1]):
-                    ax.plot(x[:, b], y[:, b], "--", color=c, lw=0.8)
-                ax.plot(x.ravel(), y.ravel(), "o", color=c, ms=3, label=f"{lay} ({n1}, {n2})")
-                for a, b in ((0, 0), (-1, -1)):
-                    ax.annotate(
-                        f"{n1}={one[n1].values[a]:.3g}\n{n2}={one[n2].values[b]:.3g}",
-                        (x[a, b], y[a, b]),
-                        fontsize=7,
-                        color=c,
-                    )
-        ax.set_xlabel("dynamic load coefficient of the worse wheel, sigma(R)/R_static [-]")
-        ax.set_ylabel(pl.axis_label("seat acceleration, Wk weighted RMS", "m/s^2"))
-        ax.set_title(
-            title
-            or f"{sets[0].attrs.get('title', 'ride carpet')}\nsolid: first parameter fixed, "
-            "dashed: second fixed",
-            fontsize=10,
-        )
-        ax.legend(loc="best", fontsize=8)
-        return pl.save_figure(fig, path)
-
-
-def psd_compare_plot(results: Sequence[RideResult], quantity: str, path: str | os.PathLike) -> Path:
-    """Log-log PSD of one ride quantity for several results (e.g. layouts), as a PNG."""
-    from ..plot import plotting as pl
-
-    if quantity not in RIDE_QUANTITIES:
-        raise IcsusError(
-            f"unknown ride quantity {quantity!r}; choose from {', '.join(RIDE_QUANTITIES)}"
-        )
-    unit, meaning = RIDE_QUANTITIES[quantity]
-    with pl.style():
-        fig, ax = pl.figure(1, 1, figsize=(7.5, 4.5))
-        for r in results:
-            rms = r.rms[quantity]
-            label = f"{r.model}: RMS " + ("inf" if math.isinf(rms) else f"{rms:.3g} {unit}")
-            ax.loglog(r.f, r.psd[quantity], label=label)
-        ax.set_xlabel(pl.axis_label("frequency f", "Hz"))
-        ax.set_ylabel(f"PSD [({unit})^2/Hz]")
-        r0 = results[0]
-        ax.set_title(f"{meaning}: ISO 8608 class {r0.road_class} at {r0.speed:g} m/s", fontsize=10)
-        ax.legend(loc="best", fontsize=8)
-        return pl.save_figure(fig, path)

@@ -145,10 +145,11 @@ def run(args: argparse.Namespace) -> int:
     res = _ride.ride(m, ps, args.road_class, args.speed, method=args.method, band=band, **options)
     if out is not None:
         from ..analysis.sweep import save_dataset
+        from ..plot.ride import plot_ride
 
         with out.staging() as folder:
             save_dataset(res.to_xarray(), folder / "ride.nc")
-            res.plot(folder / "ride_psd.png")
+            plot_ride(res, folder / "ride_psd.png")
     if args.quiet:
         return 0
     validity.emit(res.warnings)
@@ -221,9 +222,11 @@ def _carpet(args: argparse.Namespace, band: tuple[float, float]) -> int:
     check_drive_use("shaft" if is_shaft_set(ps) else "chain", names, "--carpet")
     ds = _ride.ride_carpet([m], ps, varies, args.road_class, args.speed, band=band)
     if out is not None:
+        from ..plot.ride import carpet_plot
+
         with out.staging() as folder:
             save_dataset(ds, folder / "carpet.nc")
-            _ride.carpet_plot(ds, folder / "carpet.png")
+            carpet_plot(ds, folder / "carpet.png")
     if args.quiet:
         return 0
     n1, n2 = (v.name for v in varies)

@@ -232,7 +232,7 @@ def conclusions(nums: RideNumbers) -> list[str]:
 
 def render(rep: Report, nums: RideNumbers) -> None:
     """The table, the seat PSD and carpet figures, the conclusions."""
-    from ..analysis import ride
+    from ..plot import ride
     from .document import numbers_of
 
     r = nums.road
