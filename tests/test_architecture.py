@@ -54,6 +54,7 @@ LAYER_MAP: dict[str, tuple[str, str]] = {
     # the figures moving out of the analyses: above them until plot moves above analysis
     "plot.steering": ("interface", "plot"),
     "plot.ride": ("interface", "plot"),
+    "plot.linear": ("interface", "plot"),
     # engine: the generated models and the one trajectory builder
     "engine": ("engine", "engine"),
     "engine.model": ("engine", "engine"),

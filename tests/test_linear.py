@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 import icsus
-from icsus.analysis.linear import bode_plot, frf, linearize, to_control
+from icsus.analysis.linear import frf, linearize, to_control
 from icsus.errors import IcsusError
 from icsus.params import builtin, linear_idealization
+from icsus.plot.linear import bode_plot
 
 
 @pytest.fixture(scope="module")

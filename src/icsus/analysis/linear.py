@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import cmath
 import math
-import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -18,7 +16,7 @@ from ..engine.numeric import input_vector, parameter_vector
 from ..engine.statics import equilibrium
 from ..errors import IcsusError
 
-__all__ = ["StateSpace", "FRF", "linearize", "frf", "bode_plot", "to_control", "ROAD_INPUTS"]
+__all__ = ["StateSpace", "FRF", "linearize", "frf", "to_control", "ROAD_INPUTS"]
 
 #: Pseudo-inputs for road excitation: the road height with its rate zr_dot = s*zr.
 #: ``zr1``/``zr2`` one wheel; ``road`` both wheels from one profile (the rear delayed by
@@ -341,38 +339,6 @@ def frf(
     unit_in = {n: ("m" if n in ROAD_INPUTS else ss.units.get(n, "-")) for n in inputs}
     units = {(o, n): f"{ss.units.get(o, '-')}/{unit_in[n]}" for o in outputs for n in inputs}
     return FRF(f=f, H=H, inputs=inputs, outputs=tuple(outputs), units=units, model=ss.model)
-
-
-def bode_plot(
-    result: FRF, path: str | os.PathLike, *, title: str | None = None, phase: bool = False
-) -> Path:
-    """Magnitude (and optionally phase) of every pair of ``result`` against frequency, as a PNG.
-
-    One panel per input (responses to different inputs have different units); log-log axes.
-    """
-    from ..plot import plotting as pl
-
-    with pl.style():
-        nrow = 2 if phase else 1
-        fig, axes = pl.figure(
-            nrow, len(result.inputs), squeeze=False, figsize=(5.5 * len(result.inputs), 3.8 * nrow)
-        )
-        for j, n in enumerate(result.inputs):
-            ax = axes[0, j]
-            for i, o in enumerate(result.outputs):
-                ax.loglog(result.f, np.abs(result.H[i, j]), label=f"{o} [{result.units[(o, n)]}]")
-            ax.set_xlabel(pl.axis_label("frequency f", "Hz"))
-            ax.set_ylabel("magnitude |H| [output unit / input unit]")
-            ax.set_title(f"input {n}", fontsize=10)
-            ax.legend(loc="best")
-            if phase:
-                axp = axes[1, j]
-                for i, _o in enumerate(result.outputs):
-                    axp.semilogx(result.f, np.degrees(np.unwrap(np.angle(result.H[i, j]))))
-                axp.set_xlabel(pl.axis_label("frequency f", "Hz"))
-                axp.set_ylabel(pl.axis_label("phase", "deg"))
-        fig.suptitle(title or f"{result.model}: frequency response", fontsize=11)
-        return pl.save_figure(fig, path)
 
 
 def to_control(ss: StateSpace):

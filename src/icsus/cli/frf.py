@@ -153,9 +153,11 @@ def run(args: argparse.Namespace) -> int:
                 }
             )
     if out is not None:
+        from ..plot.linear import bode_plot
+
         with out.staging() as folder:
             _write_csv(folder / "frf.csv", res, args)
-            _lin.bode_plot(
+            bode_plot(
                 res,
                 folder / "bode.png",
                 title=f"{m.name}: frequency response (parameters {args.params})",
