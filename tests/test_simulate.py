@@ -205,7 +205,9 @@ def test_csv_and_plots(sport, tmp_path):
     assert header[0] == "t" and "theta [rad]" in header and "R1 [N]" in header
     data = np.loadtxt(path, delimiter=",", skiprows=len(comments) + 1)
     np.testing.assert_array_equal(data[:, header.index("R2 [N]")], res.R2)
-    pngs = res.plot(tmp_path / "plots")
+    from icsus.plot.simulate import plot_simulation
+
+    pngs = plot_simulation(res, tmp_path / "plots")
     assert sorted(p.name for p in pngs) == ["heave.png", "pitch.png", "wheel_loads.png"]
     assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in pngs)
     json.dumps(res.summary(), allow_nan=False)

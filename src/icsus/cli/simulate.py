@@ -150,13 +150,14 @@ def run(args: argparse.Namespace) -> int:
     summary["params"] = args.params
     if out is not None:
         from ..io.formats import provenance
+        from ..plot.simulate import plot_simulation
 
         record = provenance(
             params=args.params, overrides=args.overrides, maneuver=man, argv=args.argv
         )
         with out.staging() as folder:
             res.to_csv(folder / "simulation.csv", provenance=record)
-            res.plot(folder)
+            plot_simulation(res, folder)
     if args.quiet:
         return 0
     validity.emit(res.warnings)  # one stderr line per kind; the exit status stays 0

@@ -347,48 +347,6 @@ class SimResult:
         df.attrs["units"] = {n: self.units.get(n, "-") for n in self.names}
         return df
 
-    def plot(self, outdir: str | os.PathLike) -> list[Path]:
-        """Write ``heave.png``, ``pitch.png`` and ``wheel_loads.png`` into ``outdir``."""
-        from ..plot import plotting as pl
-
-        outdir = Path(outdir)
-        title = f"{self.model} ({self.kinematics}, {self.wheels}): {self.description}"
-        paths = []
-        with pl.style():
-            fig, ax = pl.figure()
-            ax.plot(self.t, 1e3 * self.y, color=pl.COLORS["body"])
-            ax.set_xlabel(pl.axis_label("time t", "s"))
-            ax.set_ylabel(pl.axis_label("heave y of the centre of mass", "mm"))
-            ax.set_title(title, fontsize=9)
-            paths.append(pl.save_figure(fig, outdir / "heave.png"))
-
-            fig, ax = pl.figure()
-            ax.plot(self.t, np.degrees(self.theta), color=pl.COLORS["body"])
-            ax.set_xlabel(pl.axis_label("time t", "s"))
-            ax.set_ylabel(pl.axis_label("pitch θ (front down +)", "deg"))
-            ax.set_title(title, fontsize=9)
-            paths.append(pl.save_figure(fig, outdir / "pitch.png"))
-
-            fig, ax = pl.figure()
-            ax.plot(self.t, self.R1, color=pl.COLORS["front"], label="front R1")
-            ax.plot(self.t, self.R2, color=pl.COLORS["rear"], label="rear R2")
-            ax.axhline(0.0, color="k", lw=0.8)
-            for wheel, tl in self.lift_off.items():
-                if tl is not None:
-                    ax.axvline(
-                        tl,
-                        color=pl.COLORS[wheel],
-                        ls="--",
-                        lw=1.0,
-                        label=f"{wheel} lift-off {tl:.3f} s",
-                    )
-            ax.set_xlabel(pl.axis_label("time t", "s"))
-            ax.set_ylabel(pl.axis_label("wheel load", "N"))
-            ax.legend(loc="best")
-            ax.set_title(title, fontsize=9)
-            paths.append(pl.save_figure(fig, outdir / "wheel_loads.png"))
-        return paths
-
 
 def _check_number(name: str, value: Any, *, positive: bool = True) -> float:
     try:
