@@ -91,16 +91,17 @@ LAYER_MAP: dict[str, tuple[str, str]] = {
     "analysis.steering": ("analysis", "analysis"),
     "analysis.checkup": ("analysis", "analysis"),
     "analysis.thesis_figures": ("analysis", "analysis"),
-    "analysis.bench": ("analysis", "analysis"),
     "export": ("analysis", "export"),
     "export.mjcf": ("analysis", "export"),
-    "explore": ("analysis", ""),  # the explorer: ipywidgets over the analyses (bench times it)
-    # interface: the report, the command line, the package's re-exports
+    # interface: the report, the command line, the package's re-exports, the explorer, bench
     "": ("interface", ""),
     "__main__": ("interface", ""),
     "report.demo": ("interface", "report"),
     "report": ("interface", "report"),
     "cli": ("interface", "cli"),
+    "explore": ("interface", ""),  # the explorer: ipywidgets over the analyses and their figures
+    # make bench times every layer, up to the explorer's slider update (in analysis/ by name)
+    "analysis.bench": ("interface", "analysis"),
 }
 
 #: Modules that read the generated package, and why.
