@@ -56,6 +56,7 @@ LAYER_MAP: dict[str, tuple[str, str]] = {
     "plot.ride": ("interface", "plot"),
     "plot.linear": ("interface", "plot"),
     "plot.simulate": ("interface", "plot"),
+    "plot.sensitivity": ("interface", "plot"),
     # engine: the generated models and the one trajectory builder
     "engine": ("engine", "engine"),
     "engine.model": ("engine", "engine"),

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
-import os
 
 from ..errors import ParameterError
 from .batch_options import add_model_args, load, metric_help
@@ -91,32 +89,10 @@ def run(args: argparse.Namespace) -> int:
         for n in s.ranked():
             print(f"  {n:<10} {ps[n]:>12.5g} {s.gradient[n]:>14.5e} {s.elasticity[n]:>11.4f}")
     if out is not None:
+        from ..plot.sensitivity import tornado_plot
+
         with out.staging() as folder:
-            _tornado(s, folder)
+            tornado_plot(s, folder)
         if not args.quiet:
             print(f"wrote {out.paths()[0]}")
     return 0
-
-
-def _tornado(s, folder: str) -> str:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    names = [n for n in s.ranked() if math.isfinite(s.elasticity[n])][:15][::-1]
-    fig, ax = plt.subplots(figsize=(6, 0.35 * len(names) + 1.2))
-    ax.barh(names, [s.elasticity[n] for n in names], color="tab:blue")
-    ax.axvline(0, color="k", lw=0.8)
-    ax.set_xlabel(f"elasticity of {s.metric}  (p/metric * dmetric/dp)")
-    fig.tight_layout()
-    os.makedirs(folder, exist_ok=True)
-    path = os.path.join(folder, f"tornado_{s.metric}.png")
-    from ..io import atomic_path
-
-    try:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=120)
-    finally:
-        plt.close(fig)
-    return path
