@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = "icsus"
 
 #: Layers from the bottom: a module imports its own layer and the ones before it.
-LAYERS = ("core", "inputs", "plot", "engine", "analysis", "interface")
+LAYERS = ("core", "inputs", "engine", "analysis", "plot", "interface")
 
 #: module (dotted path inside the package) -> (layer, subpackage it lives in; "" for the package
 #: root). A subpackage's own entry covers the modules in it that have none (``cli.sweep``).
@@ -47,16 +47,6 @@ LAYER_MAP: dict[str, tuple[str, str]] = {
     "inputs.metrics": ("inputs", "inputs"),
     "inputs.comfort": ("inputs", "inputs"),
     "io.formats": ("inputs", "io"),
-    # plot: figure style and saving (the figures of the core move here with the layout change)
-    "plot": ("plot", "plot"),
-    "plot.plotting": ("plot", "plot"),
-    "plot.sideview": ("plot", "plot"),
-    # the figures moving out of the analyses: above them until plot moves above analysis
-    "plot.steering": ("interface", "plot"),
-    "plot.ride": ("interface", "plot"),
-    "plot.linear": ("interface", "plot"),
-    "plot.simulate": ("interface", "plot"),
-    "plot.sensitivity": ("interface", "plot"),
     # engine: the generated models and the one trajectory builder
     "engine": ("engine", "engine"),
     "engine.model": ("engine", "engine"),
@@ -94,6 +84,17 @@ LAYER_MAP: dict[str, tuple[str, str]] = {
     "analysis.thesis_figures": ("analysis", "analysis"),
     "export": ("analysis", "export"),
     "export.mjcf": ("analysis", "export"),
+    # plot: every figure, above what it draws (the engine and the analyses compute, only plot
+    # draws: nothing below imports it, and matplotlib is imported here only)
+    "plot": ("plot", "plot"),
+    "plot.plotting": ("plot", "plot"),  # the one style and the atomic PNG
+    "plot.sideview": ("plot", "plot"),
+    "plot.simulate": ("plot", "plot"),
+    "plot.linear": ("plot", "plot"),
+    "plot.ride": ("plot", "plot"),
+    "plot.sensitivity": ("plot", "plot"),
+    "plot.steering": ("plot", "plot"),
+    "plot.explore": ("plot", "plot"),  # the explorer's SVG figures
     # interface: the report, the command line, the package's re-exports, the explorer, bench
     "": ("interface", ""),
     "__main__": ("interface", ""),
@@ -382,6 +383,12 @@ def test_generated_code_is_read_by_the_model_layer_and_the_documented_readers():
     assert reader_violations(SRC, PACKAGE, "icsus_generated", GENERATED_READERS) == []
 
 
+def test_matplotlib_is_imported_by_the_plot_layer_only():
+    plot = {m: "the plot layer" for m in modules(SRC, PACKAGE) if layer_of(m, LAYER_MAP) == "plot"}
+    assert "plot.plotting" in plot
+    assert reader_violations(SRC, PACKAGE, "matplotlib", plot) == []
+
+
 @pytest.mark.parametrize("symbolic", ["sympy", "derivation"])
 def test_no_symbolic_code_at_run_time_except_where_documented(symbolic):
     assert reader_violations(SRC, PACKAGE, symbolic, SYMBOLIC_AT_RUN_TIME) == []
@@ -420,6 +427,36 @@ def test_an_upward_import_is_caught(tmp_path):
     assert bad == ["low (core) imports top (analysis), line 2"]
     (src / "pkg" / "new.py").write_text("", encoding="utf-8")
     assert "new: not in the layer map" in direction_violations(src, "pkg", SYNTHETIC)
+
+
+def test_an_analysis_or_engine_module_importing_plot_is_caught(tmp_path):
+    """The layers of the package: plot above analysis. A figure drawn from a result's method,
+    however late the import (inside a method, absolute or relative), is an upward import."""
+    layers = {
+        "": ("interface", ""),
+        "analysis": ("analysis", "analysis"),
+        "engine": ("engine", "engine"),
+        "plot": ("plot", "plot"),
+    }
+    files = {
+        "analysis/__init__.py": "",
+        "analysis/ride.py": "class RideResult:\n    pass\n",
+        "engine/__init__.py": "",
+        "engine/simulate.py": "class SimResult:\n    pass\n",
+        "plot/__init__.py": "",
+        "plot/ride.py": "from ..analysis.ride import RideResult\n",
+        "plot/simulate.py": "from pkg.engine import simulate\n",
+    }
+    src = _package(tmp_path, files)
+    assert direction_violations(src, "pkg", layers) == []  # plot draws what lies below it
+    lazy = "class RideResult:\n    def plot(self, path):\n        from ..plot import ride\n"
+    (src / "pkg" / "analysis" / "ride.py").write_text(lazy, encoding="utf-8")
+    late = "def run():\n    if True:\n        import pkg.plot.simulate\n"
+    (src / "pkg" / "engine" / "simulate.py").write_text(late, encoding="utf-8")
+    assert direction_violations(src, "pkg", layers) == [
+        "analysis.ride (analysis) imports plot.ride (plot), line 3",
+        "engine.simulate (engine) imports plot.simulate (plot), line 3",
+    ]
 
 
 def test_a_module_outside_its_subpackage_is_caught(tmp_path):

@@ -1,1 +1,1 @@
-"""Figure style and saving (the plot layer, below the engine: ARCHITECTURE.md)."""
+"""Every figure of icsus, drawn from the results of the layers below (the plot layer, above the analyses: ARCHITECTURE.md)."""
