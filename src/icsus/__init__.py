@@ -11,7 +11,7 @@ is :func:`icsus.engine.simulate.simulate`.
 Errors: :class:`IcsusError` and its subclasses, :class:`SimulationError`.
 
 Layout: the modules live in the subpackages of their layer (ARCHITECTURE.md): ``io/``,
-``params/``, ``inputs/``, ``plot/``, ``engine/``, ``analysis/``, ``export/``, ``report/`` and
+``params/``, ``inputs/``, ``engine/``, ``analysis/``, ``export/``, ``plot/``, ``report/`` and
 ``cli/``. Their flat paths from before (``icsus.simulate``, ``icsus.sweep``, ``python -m
 icsus.bench``) still import the same module objects (:data:`MOVED`, at the end of this file).
 
