@@ -6,15 +6,26 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 export PYTHONHASHSEED := 0
 export MPLBACKEND := Agg
+# bytecode caches are written (under __pycache__/, ignored by git): an environment that turns
+# them off (PYTHONDONTWRITEBYTECODE) makes every command compile the package's modules again
+export PYTHONDONTWRITEBYTECODE :=
 
 .PHONY: all venv derive check-derived lint format test test-full test-fast test-deep durations fuzz demo bench notebooks shell clean
 
 all: test
 
-$(STAMP): requirements/lock.txt pyproject.toml
+# uv (requirements/installer.txt) installs the lock file, compiled to bytecode, in a fraction of
+# pip's time; when uv cannot be installed or fails, pip installs the same lock file
+PIP := $(PY) -m pip install --quiet --disable-pip-version-check
+UV := $(VENV)/bin/uv pip install --quiet --python $(PY)
+$(STAMP): requirements/lock.txt requirements/installer.txt pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --disable-pip-version-check -r requirements/lock.txt
-	$(PY) -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation -e .
+	@if $(PIP) -r requirements/installer.txt && $(UV) --compile-bytecode -r requirements/lock.txt; then \
+	  $(UV) --no-deps --no-build-isolation -e .; \
+	else \
+	  echo "make venv: uv failed; installing with pip"; \
+	  $(PIP) -r requirements/lock.txt && $(PIP) --no-deps --no-build-isolation -e .; \
+	fi
 	touch $(STAMP)
 
 venv: $(STAMP)
