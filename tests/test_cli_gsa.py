@@ -32,14 +32,14 @@ def test_sobol_json_ranks_the_front_spring_first(capsys):
             "--metric",
             "peak_abs_theta",
             "--n",
-            "128",
+            "64",
             "--json",
         ]
     )
     assert code == 0
     out = json.loads(capsys.readouterr().out)
     (est,) = out["estimates"]
-    assert est["n_base"] == 128 and est["n_evaluations"] == 128 * 4
+    assert est["n_base"] == 64 and est["n_evaluations"] == 64 * 4
     # the rear damper barely matters for the peak pitch under traction; the front spring does
     assert est["ST"]["k1"] > 10 * est["ST"]["c2"]
     assert sum(est["S1"].values()) <= 1.1

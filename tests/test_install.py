@@ -26,7 +26,10 @@ def test_plain_pip_install_runs_sweep_and_names_the_gsa_extra(tmp_path):
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     py, icsus = venv / "bin" / "python", venv / "bin" / "icsus"
     lock = ROOT / "requirements" / "lock.txt"
+    # --no-compile: the modules the commands below import are compiled when first imported
+    # (make test lets Python write its bytecode caches), not all of numpy, scipy and matplotlib
     install = [str(py), "-m", "pip", "install", "--quiet", "--disable-pip-version-check"]
+    install.append("--no-compile")
     subprocess.run([*install, "-c", str(lock), str(src)], check=True, timeout=1200)
     run = tmp_path / "elsewhere"
     run.mkdir()

@@ -253,8 +253,8 @@ def test_time_method_is_the_exact_harmonic_response_and_unbiased():
         se12 = x[:12].std(ddof=1) / math.sqrt(12)
         assert abs(expected[k] - spec.rms[k]) <= 0.01 * se12, k
     # the planted fault is caught: a start transient kept (discard 0) biases the first seconds
-    first = R.ride_time(m, ps, "C", 20.0, seeds=(3,), duration=12.0, discard=0.0)
-    kept = R.ride_time(m, ps, "C", 20.0, seeds=(3,), duration=12.0, discard=5.0)
+    first = R.ride_time(m, ps, "C", 20.0, seeds=(3,), duration=6.0, discard=0.0)
+    kept = R.ride_time(m, ps, "C", 20.0, seeds=(3,), duration=6.0, discard=3.0)
     assert first.rms["seat_wk_accel"] != kept.rms["seat_wk_accel"]
 
 

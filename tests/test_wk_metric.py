@@ -89,9 +89,10 @@ def _rms(m, M, params):
 )
 def test_ad_gradient_matches_central_differences(name, wrt):
     m = icsus.model(name)
-    # 2 s of class C at 20 m/s: 40 m of road, some 80 wheelbases; the claim (AD = central
-    # differences) does not depend on the length, and each of the five runs is at tol 1e-12
-    M = MV.maneuver("road", duration=2.0, settings=ROAD)
+    # 1 s of class C at 20 m/s: 20 m of road, some 14 wheelbases, its 800 spline knots each a
+    # kink of the road rate; the claim (AD = central differences) does not depend on the
+    # length, and each of the five runs is at tol 1e-12 (some 50,000 CVODES steps)
+    M = MV.maneuver("road", duration=1.0, settings=ROAD)
     s = sensitivity(m, PS, M, "rms_wk_accel", wrt)
     assert s.value == pytest.approx(_rms(m, M, PS), rel=1e-8)
     for n in wrt:
