@@ -171,15 +171,8 @@ KINEMATICS: dict[str, Kinematics] = {
 }
 
 
-def assemble(
-    layout: Layout,
-    kinematics: Kinematics,
-    wheels: Wheels,
-    drive: Drive = DRIVES["chain"],
-    rider: Rider = RIDERS["rigid"],
-) -> state_space.ModelSpec:
-    """The model spec of a layout with a kinematics, a wheel model, a drive and a rider."""
-    m = kinematics.motion(layout, wheels, drive, rider)
+def _outputs(layout: Layout, wheels: Wheels, rider: Rider, m: Motion) -> dict[str, sp.Expr]:
+    """The model's outputs in emission order, without the ones the layout does not have."""
     outputs: dict[str, sp.Expr] = {
         "R1": m.R1,
         "R2": m.R2,
@@ -211,7 +204,13 @@ def assemble(
     names += tuple(f"{n}ddot" for n in rider.states)
     outputs |= dict(zip(names, m.accelerations, strict=True))
     drop = set(absent_outputs(layout))
-    outputs = {k: v for k, v in outputs.items() if k not in drop}
+    return {k: v for k, v in outputs.items() if k not in drop}
+
+
+def _statics(
+    layout: Layout, m: Motion
+) -> tuple[dict[str, sp.Expr], dict[str, str], dict[str, str]]:
+    """The statics (static loads, preloads, residual moment, extras), their units and texts."""
     statics: dict[str, sp.Expr] = {"R1_static": m.R1_static, "R2_static": m.R2_static}
     statics |= {s.name: e for s, e in m.preloads.items()}
     statics["residual_moment"] = m.residual_moment
@@ -225,10 +224,13 @@ def assemble(
             "mechanical trail at rest, (rho1 sin(rake) - fork_offset)/cos(rake): the steering axis "
             "meets the ground this far behind the front contact"
         )
-    states = (*state_space.STATES[:2], *wheels.extra_states, *rider.states)
-    velocities = tuple(getattr(S, n + "dot") for n in states)
-    xdot = (*velocities, *m.accelerations)
-    params = state_space.ordered_parameters(*xdot, *outputs.values(), *statics.values())
+    return statics, units, statics_desc
+
+
+def _texts(
+    layout: Layout, kinematics: Kinematics, wheels: Wheels, rider: Rider
+) -> tuple[dict[str, str], str, str]:
+    """The output descriptions, the title and the docstring of the model."""
     desc = family.descriptions(kinematics.name, wheels.name)
     if layout.fork:
         desc |= family.FORK_DESCRIPTIONS
@@ -239,6 +241,25 @@ def assemble(
     if rider.seated:
         title += f", {rider.name} rider"
         doc += "\n\nRider: " + rider.description + " (derivation/rider.py)."
+    return desc, title, doc
+
+
+def assemble(
+    layout: Layout,
+    kinematics: Kinematics,
+    wheels: Wheels,
+    drive: Drive = DRIVES["chain"],
+    rider: Rider = RIDERS["rigid"],
+) -> state_space.ModelSpec:
+    """The model spec of a layout with a kinematics, a wheel model, a drive and a rider."""
+    m = kinematics.motion(layout, wheels, drive, rider)
+    outputs = _outputs(layout, wheels, rider, m)
+    statics, units, statics_desc = _statics(layout, m)
+    states = (*state_space.STATES[:2], *wheels.extra_states, *rider.states)
+    velocities = tuple(getattr(S, n + "dot") for n in states)
+    xdot = (*velocities, *m.accelerations)
+    params = state_space.ordered_parameters(*xdot, *outputs.values(), *statics.values())
+    desc, title, doc = _texts(layout, kinematics, wheels, rider)
     return state_space.ModelSpec(
         name=layout.name,
         title=title,

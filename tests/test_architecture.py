@@ -125,8 +125,6 @@ MAX_LINES = 80
 LONG_FUNCTIONS = {
     # grew past 80 lines when the fork, seated-rider and monoshock options met at one merge: to
     # be split (each option's part into its component) by the next change that touches them
-    "derivation/assemble.py::assemble": "the fork, rider and monoshock options at one merge",
-    "derivation/generate.py::verification_markdown": "the fork, rider and monoshock sections",
     "src/icsus/report/ride.py::render": "the seated rider's columns beside the rigid rider's",
     "src/icsus/params/__init__.py::load_params": "owned by a parallel change",
     "src/icsus/report/braking.py::render": "owned by a parallel change",
