@@ -224,20 +224,11 @@ _ANGLES = {"front": sp.Dummy("alpha1"), "rear": sp.Dummy("alpha2")}
 _ANGLES0 = {"front": sp.Dummy("alpha1_0"), "rear": sp.Dummy("alpha2_0")}
 
 
-def derive(
-    layout: free_bodies.Layout, wheels: str = "rigid", drive: Drive = DRIVES["chain"]
-) -> ExactEquations:
-    """Exact equations of motion by the force/moment route (swingarm free bodies + whole body)."""
-    from .equations_of_motion import solve_preloads
-    from .tyred import longitudinal_inertia, tyre_force, wheel_balance
-
-    # the swingarm angles are carried as placeholders A_i (reference A0_i) and replaced by their
-    # asin expressions at the end: the solves stay small and nothing is simplified by hand
+def _lever_travels(
+    g: ExactGeometry, fg: fork.ForkGeometry | None
+) -> tuple[sp.Expr, sp.Expr, sp.Expr, sp.Expr]:
+    """The lever travels Δs_1, Δs_2 (extension positive) and their rates, in the placeholders."""
     A, A0 = _ANGLES, _ANGLES0
-    g = geometry(wheels, A, layout.front)
-    back = {A[k]: g.alpha[k] for k in g.alpha} | {A0[k]: g.alpha0[k] for k in g.alpha}
-    rest = rest_values(wheels) | {A[k]: A0[k] for k in g.alpha}
-    fg = fork.geometry(wheels) if layout.fork else None
     ds, dsdot = [], []
     for side, i in (("front", 1), ("rear", 2)):
         if side not in g.alpha:  # the fork: its travel along the axis, extension positive
@@ -251,33 +242,41 @@ def derive(
         adot = time_derivative(height) / (l * sp.cos(A[side]))
         phidot = adot - S.thetadot if side == "front" else adot + S.thetadot
         dsdot.append(d * phidot)
-    travels = (ds[0], ds[1], dsdot[0], dsdot[1])
-    springs = free_bodies.spring_forces(layout, travels)
-    G = S.m * S.g
+    return ds[0], ds[1], dsdot[0], dsdot[1]
+
+
+def _surge_inertia(g: ExactGeometry, wheels: str) -> tuple[dict, list, dict]:
+    """The surge acceleration, the chassis's and the arms' d'Alembert loads (none when rigid)."""
+    from .tyred import longitudinal_inertia
+
+    if wheels != "tyred":
+        return {}, [], {}
+    # whole-machine surge: the unsprung masses' d'Alembert forces at the axles
     Zc = S.H + S.y
     sides = (("front", 1), ("rear", 2))
-    drive_loads, drive_values = _drive_loads(g, drive)
-    if (
-        wheels == "tyred"
-    ):  # whole-machine surge: the unsprung masses' d'Alembert forces at the axles
-        inertia = longitudinal_inertia(
-            {  # the fork's lower legs balance forces along the axis: the point enters nothing
-                i: (g.axle[s][0] - g.pivot[s][0], g.axle[s][1] - g.pivot[s][1])
-                if s in g.pivot
-                else (0, 0)
-                for s, i in sides
-            },
-            {i: (g.axle[s][0], g.axle[s][1] - Zc) for s, i in sides},
-        )
-        acc = {S.xddot: inertia.acceleration}
-        arm_loads = inertia.arm_loads
-        body_loads = [(p, (put(f[0], acc), f[1])) for p, f in inertia.body_loads]
-    else:
-        acc, body_loads, arm_loads = {}, [], {}
-    # the chain pull on the rear arm and wheel; its reaction on the engine sprocket is internal
-    # to the free body of the whole balances (chassis, arms and wheels), so it enters there as
-    # the changed wheel load alone
-    arm_loads = arm_loads | {"rear": [*arm_loads.get("rear", []), *drive_loads]}
+    inertia = longitudinal_inertia(
+        {  # the fork's lower legs balance forces along the axis: the point enters nothing
+            i: (g.axle[s][0] - g.pivot[s][0], g.axle[s][1] - g.pivot[s][1])
+            if s in g.pivot
+            else (0, 0)
+            for s, i in sides
+        },
+        {i: (g.axle[s][0], g.axle[s][1] - Zc) for s, i in sides},
+    )
+    acc = {S.xddot: inertia.acceleration}
+    body_loads = [(p, (put(f[0], acc), f[1])) for p, f in inertia.body_loads]
+    return acc, body_loads, inertia.arm_loads
+
+
+def _wheel_loads(
+    g: ExactGeometry,
+    fg: fork.ForkGeometry | None,
+    springs: free_bodies.SpringForces,
+    arm_loads: dict,
+    drive_values: dict,
+    acc: dict,
+) -> tuple[dict[int, sp.Expr], dict[int, sp.Expr]]:
+    """The wheel loads from the arms' (or the fork's) balances, and each arm's unit stop load."""
     arms = free_bodies.swingarm_balances(arm_loads)
     loads, stop_load = {}, {}
     for side, i, Fi in (("front", 1, springs.F1), ("rear", 2, springs.F2)):
@@ -298,31 +297,36 @@ def derive(
         # what an end stop's torque about the pivot adds, as the springs' does
         lever_force = getattr(S, f"F{i}")
         stop_load[i] = put(put(sp.diff(arms[side].wheel_load, lever_force), arm), drive_values)
-    # static equilibrium at the reference configuration: solve the preloads
-    N1s, N2s = put(loads[1], rest), put(loads[2], rest)
+    return loads, stop_load
+
+
+def _balances(
+    g: ExactGeometry, body_loads: list, N1: sp.Expr, N2: sp.Expr
+) -> tuple[sp.Expr, sp.Expr]:
+    """The whole body's heave force and pitch moment with the wheel loads ``N1``, ``N2``."""
+    G = S.m * S.g
+    Zc = S.H + S.y
     pts = {
         1: (g.contact["front"][0], g.contact["front"][1] - Zc),
         2: (g.contact["rear"][0], g.contact["rear"][1] - Zc),
     }
-
-    def balances(N1, N2):
-        heave = N1 + N2 - G
-        pitch = _pitch_moment(
-            [(pts[1], (-S.Fb1, N1)), (pts[2], (S.Ft2 - S.Fb2, N2)), ((0, 0), (0, -G))] + body_loads
-        )
-        return heave, pitch
-
-    heave0, pitch0 = (put(e, rest) for e in balances(N1s, N2s))
-    pre, condition, residual = solve_preloads(
-        heave0, pitch0, layout.preloads, layout.name, tidy=sp.together
+    heave = N1 + N2 - G
+    pitch = _pitch_moment(
+        [(pts[1], (-S.Fb1, N1)), (pts[2], (S.Ft2 - S.Fb2, N2)), ((0, 0), (0, -G))] + body_loads
     )
-    pre = {k: put(v, back) for k, v in pre.items()}
-    condition = put(condition, back)
-    residual = put(residual, back)
-    N1 = put(put(loads[1], back), pre)
-    N2 = put(put(loads[2], back), pre)
-    N1_static = sp.together(put(put(N1s, back), pre))
-    N2_static = sp.together(put(put(N2s, back), pre))
+    return heave, pitch
+
+
+def _stopped_wheel_loads(
+    layout: free_bodies.Layout,
+    g: ExactGeometry,
+    fg: fork.ForkGeometry | None,
+    N: tuple[sp.Expr, sp.Expr],
+    stop_load: dict[int, sp.Expr],
+    back: dict,
+    pre: dict,
+) -> tuple[dict[str, sp.Expr], dict[int, sp.Expr], dict[int, sp.Expr]]:
+    """The exact wheel travels ``Dh_i``, the arms' stop forces and the wheel loads with them."""
     # exact wheel travels and the end stops (zero at rest: the static position is off both
     # stops; derivation/elements_stop.py). The stop sits in the suspension, as the springs do:
     # the travel is the axle's displacement along the chassis's own vertical, Dh_i = l_i (sin
@@ -334,32 +338,77 @@ def derive(
     # arm's balance like the springs'; linearized it is the vertical F_stop_i at the contact.
     dh, stop, W = {}, {}, {}
     for side, i in (("front", 1), ("rear", 2)):
-        N = (N1, N2)[i - 1]
         if side not in g.alpha:  # the fork: the reference axle point above the axle; its
             # stops act along the fork's axis (an AxisStop in the fork mount's force)
             dh[f"Dh{i}"] = fg.travel
-            W[i] = layout.with_wheel_stop(i, N, dh[f"Dh{i}"])
+            W[i] = layout.with_wheel_stop(i, N[i - 1], dh[f"Dh{i}"])
             continue
         l, d = getattr(S, f"l{i}"), getattr(S, f"d{i}")
-        dh[f"Dh{i}"] = put(l * (sp.sin(g.phi[side]) - sp.sin(A0[side])), back)
+        dh[f"Dh{i}"] = put(l * (sp.sin(g.phi[side]) - sp.sin(_ANGLES0[side])), back)
         e = layout.wheel_stops[i]
         stop[i] = e.force(e.travel(dh[f"Dh{i}"]))
         torque_arm = put(l * sp.cos(g.phi[side]), back)
-        W[i] = N + (put(put(stop_load[i], back), pre) / d) * torque_arm * stop[i]
-    W1, W2 = W[1], W[2]
-    heave, pitch = balances(W1, W2)
+        W[i] = N[i - 1] + (put(put(stop_load[i], back), pre) / d) * torque_arm * stop[i]
+    return dh, stop, W
+
+
+def _contacts(
+    wheels: str, W1: sp.Expr, W2: sp.Expr, N1_static: sp.Expr, N2_static: sp.Expr
+) -> tuple[sp.Expr, ...]:
+    """``R1, R2, R1_static, R2_static, z1ddot, z2ddot``: the contact forces, the wheels' motion."""
+    from .tyred import tyre_force, wheel_balance
+
+    if wheels != "tyred":
+        return W1, W2, N1_static, N2_static, None, None
+    R1_static = N1_static + S.m1 * S.g
+    R2_static = N2_static + S.m2 * S.g
+    R1 = Ramp(tyre_force(R1_static, S.kt1, S.ct1, 1))  # unilateral contact
+    R2 = Ramp(tyre_force(R2_static, S.kt2, S.ct2, 2))
+    z1ddot = wheel_balance(S.m1, R1, W1, S.z1ddot)
+    z2ddot = wheel_balance(S.m2, R2, W2, S.z2ddot)
+    return R1, R2, R1_static, R2_static, z1ddot, z2ddot
+
+
+def derive(
+    layout: free_bodies.Layout, wheels: str = "rigid", drive: Drive = DRIVES["chain"]
+) -> ExactEquations:
+    """Exact equations of motion by the force/moment route (swingarm free bodies + whole body)."""
+    from .equations_of_motion import solve_preloads
+
+    # the swingarm angles are carried as placeholders A_i (reference A0_i) and replaced by their
+    # asin expressions at the end: the solves stay small and nothing is simplified by hand
+    A, A0 = _ANGLES, _ANGLES0
+    g = geometry(wheels, A, layout.front)
+    back = {A[k]: g.alpha[k] for k in g.alpha} | {A0[k]: g.alpha0[k] for k in g.alpha}
+    rest = rest_values(wheels) | {A[k]: A0[k] for k in g.alpha}
+    fg = fork.geometry(wheels) if layout.fork else None
+    springs = free_bodies.spring_forces(layout, _lever_travels(g, fg))
+    drive_loads, drive_values = _drive_loads(g, drive)
+    acc, body_loads, arm_loads = _surge_inertia(g, wheels)
+    # the chain pull on the rear arm and wheel; its reaction on the engine sprocket is internal
+    # to the free body of the whole balances (chassis, arms and wheels), so it enters there as
+    # the changed wheel load alone
+    arm_loads = arm_loads | {"rear": [*arm_loads.get("rear", []), *drive_loads]}
+    loads, stop_load = _wheel_loads(g, fg, springs, arm_loads, drive_values, acc)
+    # static equilibrium at the reference configuration: solve the preloads
+    N1s, N2s = put(loads[1], rest), put(loads[2], rest)
+    heave0, pitch0 = (put(e, rest) for e in _balances(g, body_loads, N1s, N2s))
+    pre, condition, residual = solve_preloads(
+        heave0, pitch0, layout.preloads, layout.name, tidy=sp.together
+    )
+    pre = {k: put(v, back) for k, v in pre.items()}
+    condition = put(condition, back)
+    residual = put(residual, back)
+    N1 = put(put(loads[1], back), pre)
+    N2 = put(put(loads[2], back), pre)
+    N1_static = sp.together(put(put(N1s, back), pre))
+    N2_static = sp.together(put(put(N2s, back), pre))
+    dh, stop, W = _stopped_wheel_loads(layout, g, fg, (N1, N2), stop_load, back, pre)
+    heave, pitch = _balances(g, body_loads, W[1], W[2])
     heave, pitch = put(heave, back), put(pitch, back)
-    yddot, thetaddot = heave / S.m, pitch / S.I
-    if wheels == "tyred":
-        R1_static = N1_static + S.m1 * S.g
-        R2_static = N2_static + S.m2 * S.g
-        R1 = Ramp(tyre_force(R1_static, S.kt1, S.ct1, 1))  # unilateral contact
-        R2 = Ramp(tyre_force(R2_static, S.kt2, S.ct2, 2))
-        z1ddot = wheel_balance(S.m1, R1, W1, S.z1ddot)
-        z2ddot = wheel_balance(S.m2, R2, W2, S.z2ddot)
-    else:
-        R1, R2, R1_static, R2_static = W1, W2, N1_static, N2_static
-        z1ddot = z2ddot = None
+    R1, R2, R1_static, R2_static, z1ddot, z2ddot = _contacts(
+        wheels, W[1], W[2], N1_static, N2_static
+    )
     names = ("F", "F1", "F2", "F1_independent", "F2_independent", "delta", "delta1", "delta2")
     spring_out = {n: put(put(getattr(springs, n), back), pre) for n in names}
     spring_out |= {
@@ -372,8 +421,8 @@ def derive(
         layout=layout,
         wheels=wheels,
         geometry=geometry(wheels, front=layout.front),
-        yddot=yddot,
-        thetaddot=thetaddot,
+        yddot=heave / S.m,
+        thetaddot=pitch / S.I,
         z1ddot=z1ddot,
         z2ddot=z2ddot,
         R1=R1,

@@ -180,6 +180,145 @@ def _drop_vanishing(expr: sp.Expr, accelerations) -> sp.Expr:
     return expr
 
 
+def _swingarm_exact(N, O, G, B, th, base, zr, i: int, sgn: int):
+    """The exact swingarm ``i``: its axle, pivot, arm frame, contact, lever and wheel travels."""
+    xp, zp = getattr(S, f"xp{i}"), getattr(S, f"zp{i}")
+    l, rho, d = getattr(S, f"l{i}"), getattr(S, f"rho{i}"), getattr(S, f"d{i}")
+    P = G.locatenew(f"P{i}", xp * B.x + zp * B.z)
+    P.v2pt_theory(G, N, B)
+    height = P.pos_from(O).dot(N.z) - rho - base  # pivot above the axle = l sin(alpha)
+    alpha = sp.asin(height / l)
+    alpha0 = sp.asin((S.H + zp - rho) / l)
+    A = N.orientnew(f"A{i}", "Axis", (sgn * alpha, N.y))
+    W = P.locatenew(f"Ax{i}", sgn * l * A.x)
+    W.v2pt_theory(P, N, A)
+    C = P.locatenew(f"C{i}", sgn * l * A.x - (rho + base - zr) * N.z)
+    C.v2pt_theory(P, N, A)
+    ds = d * (alpha - sgn * th - alpha0)  # relative angle phi_i - phi_i0
+    # exact wheel travel, compression positive: the axle towards the chassis along the
+    # chassis's vertical, from the arm's angle relative to the chassis (derivation.exact)
+    travel = -l * (sp.sin(alpha - sgn * th) - sp.sin(alpha0))
+    return W, P, A, C, ds, travel
+
+
+def _swingarm_linear(N, G, B, kin, dh, i: int, sgn: int):
+    """The linear-kinematics swingarm ``i`` (the kinematics ``kin`` of its side, the wheel travel
+    ``dh`` of eqs 33-35): its axle, pivot, arm frame, contact, lever and wheel travels."""
+    l, a0 = getattr(S, f"l{i}"), getattr(S, f"alpha{i}")
+    h, L = getattr(S, f"h{i}"), getattr(S, f"L{i}")
+    phi = kin.dalpha_of_dh.subs(getattr(S, f"Dh{i}"), dh)  # eq 3
+    ds = kin.ds_of_dh.subs(getattr(S, f"Dh{i}"), dh)  # eq 4
+    rx = l * sp.cos(a0)  # horizontal pivot-to-contact distance of the kinematics
+    P = G.locatenew(f"P{i}", sgn * (L - rx) * B.x + (h - S.H) * B.z)
+    P.v2pt_theory(G, N, B)
+    A = B.orientnew(f"A{i}", "Axis", (sgn * phi, B.y))
+    W = P.locatenew(f"Ax{i}", sgn * rx * A.x - (h - getattr(S, f"rho{i}")) * A.z)
+    W.v2pt_theory(P, N, A)
+    C = P.locatenew(f"C{i}", sgn * rx * A.x - h * A.z)
+    C.v2pt_theory(P, N, A)
+    return W, P, A, C, ds, -dh
+
+
+def _wheel_points(layout, kinematics_: str, N, O, G, B, y, th, base, zr):
+    """The axles, pivots, arm frames, contacts, lever travels and wheel travels by wheel."""
+    axles, pivots, arms, contacts, ds, travel = {}, {}, {}, {}, {}, {}
+    fork_front = getattr(layout, "front", "swingarm") == "fork"
+    if fork_front:  # the telescopic fork: its slider written here from the frames (docstring)
+        axles[1], contacts[1], ds[1], travel[1] = _fork_front(
+            N, O, G, B, y, th, base[1], zr[1], kinematics_
+        )
+    if kinematics_ != "exact":
+        kin = kinematics.derive()
+        dh = {1: y - S.L1 * th - base[1], 2: y + S.L2 * th - base[2]}  # eqs 33-35
+    for i, sgn, side in ((1, 1, "front"), (2, -1, "rear")):
+        if i in axles:
+            continue
+        if kinematics_ == "exact":
+            parts = _swingarm_exact(N, O, G, B, th, base[i], zr[i], i, sgn)
+        else:
+            parts = _swingarm_linear(N, G, B, kin[side], dh[i], i, sgn)
+        axles[i], pivots[i], arms[i], contacts[i], ds[i], travel[i] = parts
+    return axles, pivots, arms, contacts, ds, travel
+
+
+def _tyre_wheels(N, O, X, wheel_heights: dict, zr: dict, axles: dict):
+    """The tyred wheels' particles, their potential, the static tyre loads (unknowns of the
+    statics) and the tyre and surge forces on them."""
+    t = me.dynamicsymbols._t
+    bodies, V, unknowns, forces = [], sp.S.Zero, [], []
+    for i, z in wheel_heights.items():
+        W = O.locatenew(f"W{i}", z * N.z)  # vertical motion only (module docstring)
+        W.set_vel(N, z.diff(t) * N.z)
+        mi = getattr(S, f"m{i}")
+        bodies.append(me.Particle(f"wheel{i}", W, mi))
+        V += mi * S.g * z
+        Ps = sp.Symbol(f"P{i}_static", positive=True)  # a loaded tyre: max(0, Ps) = Ps at rest
+        unknowns.append(Ps)
+        kt, ct = getattr(S, f"kt{i}"), getattr(S, f"ct{i}")
+        tyre = sp.Max(0, Ps + kt * (zr[i] - z) + ct * (zr[i].diff(t) - z.diff(t)))
+        forces.append((W, tyre * N.z))
+        # the wheel rides on its arm: its surge d'Alembert force acts at the arm's axle
+        forces.append((axles[i], -mi * X.diff(t, 2) * N.x))
+    return bodies, V, unknowns, forces
+
+
+def _in_table_symbols(eom, q, X, zr, tyred: bool, seated: bool):
+    """The equations but the surge row in the table's symbols, the surge eliminated, with the
+    table's coordinates, velocities and accelerations."""
+    t = me.dynamicsymbols._t
+    names = ["y", "theta"] + (["z1", "z2"] if tyred else []) + (["y_r"] if seated else [])
+    qs = [getattr(S, n) for n in names]
+    qds = [getattr(S, n + "dot") for n in names]
+    qdds = [getattr(S, n + "ddot") for n in names]
+    Xdd = sp.Symbol("Xddot", real=True)
+    sub = {X.diff(t, 2): Xdd, X.diff(t): sp.Symbol("Xdot", real=True)}
+    for qi, sd, sdd in zip(q[1:], qds, qdds, strict=True):
+        sub |= {qi.diff(t, 2): sdd, qi.diff(t): sd}
+    sub |= {zr[1].diff(t): S.zr1dot, zr[2].diff(t): S.zr2dot}
+    sub2 = {qi: s_ for qi, s_ in zip(q[1:], qs, strict=True)} | {zr[1]: S.zr1, zr[2]: S.zr2}
+    sub2[X] = sp.Symbol("X", real=True)
+    # xreplace: the dynamic symbols and their derivatives are replaced structurally (the highest
+    # derivative matches first), the same as subs and far cheaper on these expressions
+    res = eom[1:, :].xreplace(sub).xreplace(sub2)
+    surge = eom[0, 0].xreplace(sub).xreplace(sub2)
+    if seated:  # the split body's fore-aft terms cancel (m_c x_c + m_r x_seat = 0): say so
+        surge = _drop_vanishing(surge, qdds)
+        res = res.applyfunc(lambda e: _drop_vanishing(e, [Xdd]))
+    if tyred:  # the surge row gives the machine's acceleration; it drives the other rows
+        xdd = linear_root(surge, Xdd)
+        if xdd.has(*qdds):
+            raise RuntimeError("heave/pitch accelerations enter the surge balance")
+        res = res.xreplace({Xdd: xdd})
+    if res.has(Xdd):
+        raise RuntimeError("surge couples into the heave/pitch equations")
+    return res, qs, qds, qdds
+
+
+def _solve_statics(res, states: list, unknowns: list) -> tuple[dict, sp.Expr]:
+    """The static preloads and tyre loads at rest (``states`` and inputs zero), and the residual
+    pitch moment (zero when the pitch row is solved too)."""
+    rest = {s_: 0 for s_ in states} | {
+        S.zr1: 0,
+        S.zr2: 0,
+        S.zr1dot: 0,
+        S.zr2dot: 0,
+        S.Ft2: 0,
+        S.Fb1: 0,
+        S.Fb2: 0,
+    }
+    static_eqs = list(res.xreplace({k: sp.S.Zero for k in rest}))
+    pitch_row = static_eqs.pop(1)  # theta row
+    if len(unknowns) == len(static_eqs) + 1:  # two preloads: pitch is solvable too
+        static_eqs.append(pitch_row)
+        pitch_row = None
+    Amat, bvec = sp.linear_eq_to_matrix(static_eqs, unknowns)  # linear in preloads and tyre loads
+    if Amat.rank() != len(unknowns):
+        raise RuntimeError("the Lagrange route's static equilibrium is not unique")
+    statics = dict(zip(unknowns, Amat.LUsolve(bvec), strict=True))
+    residual_moment = sp.S.Zero if pitch_row is None else pitch_row.xreplace(statics)
+    return statics, residual_moment
+
+
 def derive(
     layout: free_bodies.Layout,
     kinematics_: str = "linear",
@@ -218,60 +357,9 @@ def derive(
         bodies = [chassis]
         V = S.m * S.g * (S.H + y)
         D_rider = sp.S.Zero
-    contacts = {}
-    axles = {}
-    pivots = {}
-    arms = {}
-    ds = {}
-    travel = {}
-    fork_front = getattr(layout, "front", "swingarm") == "fork"
-    if fork_front:  # the telescopic fork: its slider written here from the frames (docstring)
-        axles[1], contacts[1], ds[1], travel[1] = _fork_front(
-            N, O, G, B, y, th, base[1], zr[1], kinematics_
-        )
-    if kinematics_ == "exact":
-        for i, sgn in ((1, 1), (2, -1)):
-            if i in axles:
-                continue
-            xp, zp = getattr(S, f"xp{i}"), getattr(S, f"zp{i}")
-            l, rho, d = getattr(S, f"l{i}"), getattr(S, f"rho{i}"), getattr(S, f"d{i}")
-            P = G.locatenew(f"P{i}", xp * B.x + zp * B.z)
-            P.v2pt_theory(G, N, B)
-            height = P.pos_from(O).dot(N.z) - rho - base[i]  # pivot above the axle = l sin(alpha)
-            alpha = sp.asin(height / l)
-            alpha0 = sp.asin((S.H + zp - rho) / l)
-            A = N.orientnew(f"A{i}", "Axis", (sgn * alpha, N.y))
-            W = P.locatenew(f"Ax{i}", sgn * l * A.x)
-            W.v2pt_theory(P, N, A)
-            axles[i], pivots[i], arms[i] = W, P, A
-            C = P.locatenew(f"C{i}", sgn * l * A.x - (rho + base[i] - zr[i]) * N.z)
-            C.v2pt_theory(P, N, A)
-            contacts[i] = C
-            ds[i] = d * (alpha - sgn * th - alpha0)  # relative angle phi_i - phi_i0
-            # exact wheel travel, compression positive: the axle towards the chassis along the
-            # chassis's vertical, from the arm's angle relative to the chassis (derivation.exact)
-            travel[i] = -l * (sp.sin(alpha - sgn * th) - sp.sin(alpha0))
-    else:
-        kin = kinematics.derive()
-        dh = {1: y - S.L1 * th - base[1], 2: y + S.L2 * th - base[2]}  # eqs 33-35
-        for i, sgn, side in ((1, 1, "front"), (2, -1, "rear")):
-            if i in axles:
-                continue
-            l, a0 = getattr(S, f"l{i}"), getattr(S, f"alpha{i}")
-            h, L = getattr(S, f"h{i}"), getattr(S, f"L{i}")
-            phi = kin[side].dalpha_of_dh.subs(getattr(S, f"Dh{i}"), dh[i])  # eq 3
-            ds[i] = kin[side].ds_of_dh.subs(getattr(S, f"Dh{i}"), dh[i])  # eq 4
-            rx = l * sp.cos(a0)  # horizontal pivot-to-contact distance of the kinematics
-            P = G.locatenew(f"P{i}", sgn * (L - rx) * B.x + (h - S.H) * B.z)
-            P.v2pt_theory(G, N, B)
-            A = B.orientnew(f"A{i}", "Axis", (sgn * phi, B.y))
-            W = P.locatenew(f"Ax{i}", sgn * rx * A.x - (h - getattr(S, f"rho{i}")) * A.z)
-            W.v2pt_theory(P, N, A)
-            axles[i], pivots[i], arms[i] = W, P, A
-            C = P.locatenew(f"C{i}", sgn * rx * A.x - h * A.z)
-            C.v2pt_theory(P, N, A)
-            contacts[i] = C
-            travel[i] = -dh[i]
+    axles, pivots, arms, contacts, ds, travel = _wheel_points(
+        layout, kinematics_, N, O, G, B, y, th, base, zr
+    )
     Vs, D, pre = element_energies(layout, ds[1], ds[2])
     V += Vs
     D += D_rider
@@ -282,68 +370,17 @@ def derive(
     forces += _chain_forces(N, B, pivots[2], axles[2], contacts[2], arms[2])
     unknowns = list(pre) + ([rider_preload] if seated else [])
     if tyred:
-        for i, z in ((1, z1), (2, z2)):
-            W = O.locatenew(f"W{i}", z * N.z)  # vertical motion only (module docstring)
-            W.set_vel(N, z.diff(t) * N.z)
-            mi = getattr(S, f"m{i}")
-            bodies.append(me.Particle(f"wheel{i}", W, mi))
-            V += mi * S.g * z
-            Ps = sp.Symbol(f"P{i}_static", positive=True)  # a loaded tyre: max(0, Ps) = Ps at rest
-            unknowns.append(Ps)
-            kt, ct = getattr(S, f"kt{i}"), getattr(S, f"ct{i}")
-            tyre = sp.Max(0, Ps + kt * (zr[i] - z) + ct * (zr[i].diff(t) - z.diff(t)))
-            forces.append((W, tyre * N.z))
-            # the wheel rides on its arm: its surge d'Alembert force acts at the arm's axle
-            forces.append((axles[i], -mi * X.diff(t, 2) * N.x))
+        wheel_bodies, V_wheels, tyre_loads, tyre_forces = _tyre_wheels(N, O, X, base, zr, axles)
+        bodies += wheel_bodies
+        V += V_wheels
+        unknowns += tyre_loads
+        forces += tyre_forces
     Lag = me.Lagrangian(N, *bodies) - V
     lm = me.LagrangesMethod(Lag, q, forcelist=forces, frame=N)
     eom = lm.form_lagranges_equations()
     eom = eom + sp.Matrix([sp.diff(D, qi.diff(t)) for qi in q])
-    # to table symbols
-    names = ["y", "theta"] + (["z1", "z2"] if tyred else []) + (["y_r"] if seated else [])
-    qs = [getattr(S, n) for n in names]
-    qds = [getattr(S, n + "dot") for n in names]
-    qdds = [getattr(S, n + "ddot") for n in names]
-    Xdd = sp.Symbol("Xddot", real=True)
-    sub = {X.diff(t, 2): Xdd, X.diff(t): sp.Symbol("Xdot", real=True)}
-    for qi, sd, sdd in zip(q[1:], qds, qdds, strict=True):
-        sub |= {qi.diff(t, 2): sdd, qi.diff(t): sd}
-    sub |= {zr1.diff(t): S.zr1dot, zr2.diff(t): S.zr2dot}
-    sub2 = {qi: s_ for qi, s_ in zip(q[1:], qs, strict=True)} | {zr1: S.zr1, zr2: S.zr2}
-    sub2[X] = sp.Symbol("X", real=True)
-    # xreplace: the dynamic symbols and their derivatives are replaced structurally (the highest
-    # derivative matches first), the same as subs and far cheaper on these expressions
-    res = eom[1:, :].xreplace(sub).xreplace(sub2)
-    surge = eom[0, 0].xreplace(sub).xreplace(sub2)
-    if seated:  # the split body's fore-aft terms cancel (m_c x_c + m_r x_seat = 0): say so
-        surge = _drop_vanishing(surge, qdds)
-        res = res.applyfunc(lambda e: _drop_vanishing(e, [Xdd]))
-    if tyred:  # the surge row gives the machine's acceleration; it drives the other rows
-        xdd = linear_root(surge, Xdd)
-        if xdd.has(*qdds):
-            raise RuntimeError("heave/pitch accelerations enter the surge balance")
-        res = res.xreplace({Xdd: xdd})
-    if res.has(Xdd):
-        raise RuntimeError("surge couples into the heave/pitch equations")
-    rest = {s_: 0 for s_ in (*qs, *qds, *qdds)} | {
-        S.zr1: 0,
-        S.zr2: 0,
-        S.zr1dot: 0,
-        S.zr2dot: 0,
-        S.Ft2: 0,
-        S.Fb1: 0,
-        S.Fb2: 0,
-    }
-    static_eqs = list(res.xreplace({k: sp.S.Zero for k in rest}))
-    pitch_row = static_eqs.pop(1)  # theta row
-    if len(unknowns) == len(static_eqs) + 1:  # two preloads: pitch is solvable too
-        static_eqs.append(pitch_row)
-        pitch_row = None
-    Amat, bvec = sp.linear_eq_to_matrix(static_eqs, unknowns)  # linear in preloads and tyre loads
-    if Amat.rank() != len(unknowns):
-        raise RuntimeError("the Lagrange route's static equilibrium is not unique")
-    statics = dict(zip(unknowns, Amat.LUsolve(bvec), strict=True))
-    residual_moment = sp.S.Zero if pitch_row is None else pitch_row.xreplace(statics)
+    res, qs, qds, qdds = _in_table_symbols(eom, q, X, zr, tyred, seated)
+    statics, residual_moment = _solve_statics(res, [*qs, *qds, *qdds], unknowns)
     return LagrangeModel(
         coordinates=tuple(qs),
         velocities=tuple(qds),

@@ -136,8 +136,6 @@ LONG_FUNCTIONS = {
     "src/icsus/analysis/optimize.py::optimize": "owned by a parallel change (optimizer message)",
     "src/icsus/export/mjcf.py::mjcf_model": "outside this change's modules: split it at the layout change",
     "src/icsus/engine/statics.py::equilibrium": "outside this change's modules: split it at the layout change",
-    "derivation/exact.py::derive": "owned by a parallel change (derivation components)",
-    "derivation/mechanics.py::derive": "owned by a parallel change (derivation components)",
     "derivation/verify.py::derived_equations": "owned by a parallel change (derivation components)",
     # merged from the parallel steering and own-bike changes; split them at the layout change
     "src/icsus/cli/steering.py::register": "argparse options of the steering command, one per line",
