@@ -440,6 +440,113 @@ class Geometry:
         return (*self.rods, *self.mirrors, *self.links)
 
 
+@dataclass(frozen=True)
+class _Chain:
+    """The front end's bodies at a configuration: the swingarm turned about its pivot, the hub
+    carrier on the swingarm's end, the hub steered about the kingpin (:func:`geometry`)."""
+
+    axle: sp.Matrix  # the static axle centre, the frame's origin
+    pivot: sp.Matrix  # the swingarm's pivot
+    dalpha: sp.Expr  # R_y(dalpha) takes the swingarm from alpha1 to a1
+    joint: sp.Matrix  # the carrier's joint on the swingarm's end
+    pitch: sp.Expr  # the carrier's pitch
+    kingpin: sp.Matrix  # the static kingpin point
+    kingpin_dir: sp.Matrix  # the static kingpin direction
+
+    def swingarm(self, x: sp.Matrix) -> sp.Matrix:
+        """The point ``x`` of the swingarm at the configuration."""
+        return _about(x, self.pivot, _Y, self.dalpha)
+
+    def carrier(self, x: sp.Matrix) -> sp.Matrix:
+        """The point ``x`` of the hub carrier at the configuration."""
+        return self.joint + _rotate(x - self.axle, _Y, self.pitch)
+
+    def hub(self, x: sp.Matrix) -> sp.Matrix:
+        """The point ``x`` of the hub: steered about the static kingpin, then the carrier."""
+        return self.carrier(_about(x, self.kingpin, self.kingpin_dir, _sym("delta")))
+
+
+def _chain(para: bool) -> _Chain:
+    """The front end's chain of bodies, with a parallelogram carrier's own pitch or the arm's."""
+    axle0 = sp.zeros(3, 1)
+    l1, alpha1 = _sym("l1"), _sym("alpha1")
+    pivot = sp.Matrix([-l1 * sp.cos(alpha1), 0, l1 * sp.sin(alpha1)])
+    dalpha = _sym("a1") - alpha1
+    eps = _sym("kp_caster")
+    return _Chain(
+        axle=axle0,
+        pivot=pivot,
+        dalpha=dalpha,
+        joint=_about(axle0, pivot, _Y, dalpha),
+        pitch=_sym("theta_c") if para else dalpha,
+        kingpin=axle0 - _sym("kp_offset") * sp.Matrix([sp.cos(eps), 0, sp.sin(eps)]),
+        kingpin_dir=_tilted(_sym("kp_caster")),
+    )
+
+
+def _coordinates(layout: Layout) -> list[sp.Symbol]:
+    """The unknown body angles and slides of a layout: relay, steer, carrier pitch, slides."""
+    q: list[sp.Symbol] = [_sym("psi")] if layout.relay else []
+    q.append(_sym("delta"))
+    if layout.carrier == "parallelogram":
+        q.append(_sym("theta_c"))
+    if layout.slider:
+        q += [_sym("s1"), _sym("s2")] if layout.relay else [_sym("s1")]
+    return q
+
+
+def _upper_link(chain: _Chain) -> tuple[dict[str, sp.Matrix], dict[str, sp.Matrix]]:
+    """A parallelogram carrier's static points and points at the configuration."""
+    static = {
+        "carrier": chain.axle,
+        "upper_pivot": chain.pivot + _vec("ua_x", 0, "ua_z"),
+        "upper_joint": chain.axle + _vec("uj_x", 0, "uj_z"),
+    }
+    pts = {
+        "carrier": chain.joint,
+        "upper_pivot": static["upper_pivot"],
+        "upper_joint": chain.carrier(static["upper_joint"]),
+    }
+    return static, pts
+
+
+def _relay(chain: _Chain) -> tuple[dict, dict, tuple, list]:
+    """A relay layout's static points, points at the configuration, rods and first output."""
+    psi = _sym("psi")
+    rl_axis0 = _tilted(_sym("rl_tilt"))
+    rl0 = _vec("rl_x", 0, "rl_z")
+    static = {"relay": rl0, "d": _vec("d_x", "d_y", "d_z"), "e": _vec("e_x", "e_y", "e_z")}
+    pts = {"relay": chain.swingarm(rl0)}
+    for n in ("d", "e"):
+        pts[n] = chain.swingarm(_about(static[n], rl0, rl_axis0, psi))
+    rods = (("handlebar-relay", "b", "d"), ("relay-knuckle", "e", "f"))
+    outs = [("handlebar-relay", "d", "relay", _rotate(rl_axis0, _Y, chain.dalpha))]
+    return static, pts, rods, outs
+
+
+def _mirrored(
+    layout: Layout, chain: _Chain, rods: tuple, static: dict, movers: dict
+) -> tuple[dict, dict, list]:
+    """A paired layout's mirrored rods: their static points, their points at the configuration
+    (a slider's ball moved along its pin) and the rods."""
+    mirror = sp.diag(1, -1, 1)
+    rl_axis0 = _tilted(_sym("rl_tilt"))
+    slides = dict(zip(("d", "e"), (_sym("s1"), _sym("s2")), strict=False))
+    static_m, pts_m, mirrors = {}, {}, []
+    for name, a, b in rods:
+        for n in (a, b):
+            static_m[n + "m"] = mirror * static[n]
+            pts_m[n + "m"] = movers[n](static_m[n + "m"])
+        if layout.slider:  # the relay end's ball slides on a pin fixed in the relay,
+            # along the rod's static direction
+            n = a if a in slides else b
+            r0 = static_m[b + "m"] - static_m[a + "m"]
+            pin = _rotate(_rotate(r0 / _length(r0), rl_axis0, _sym("psi")), _Y, chain.dalpha)
+            pts_m[n + "m"] = pts_m[n + "m"] + slides[n] * pin
+        mirrors.append((name + " (mirrored)", a + "m", b + "m"))
+    return static_m, pts_m, mirrors
+
+
 def geometry(layout: Layout) -> Geometry:
     """Points and axes of the linkage at a general configuration.
 
@@ -451,102 +558,59 @@ def geometry(layout: Layout) -> Geometry:
     theta_c = 0 at every travel (a curvilinear translation: the kingpin keeps its caster).
     """
     phi, a1, delta, psi = _sym("phi_h"), _sym("a1"), _sym("delta"), _sym("psi")
-    l1, alpha1 = _sym("l1"), _sym("alpha1")
     para = layout.carrier == "parallelogram"
-    q: list[sp.Symbol] = [psi] if layout.relay else []
-    q.append(delta)
-    if para:
-        q.append(_sym("theta_c"))
-    if layout.slider:
-        q += [_sym("s1"), _sym("s2")] if layout.relay else [_sym("s1")]
-    axle0 = sp.zeros(3, 1)
-    pivot = sp.Matrix([-l1 * sp.cos(alpha1), 0, l1 * sp.sin(alpha1)])
-    dalpha = a1 - alpha1  # R_y(dalpha) takes the swingarm from alpha1 to a1
-
-    def swingarm(x: sp.Matrix) -> sp.Matrix:
-        return _about(x, pivot, _Y, dalpha)
-
-    joint = swingarm(axle0)  # the carrier's joint on the swingarm's end
-    pitch = _sym("theta_c") if para else dalpha
-
-    def carrier(x: sp.Matrix) -> sp.Matrix:
-        return joint + _rotate(x - axle0, _Y, pitch)
-
+    chain = _chain(para)
     hb = _vec("hb_x", 0, "hb_z")
     hb_axis = _tilted(_sym("hb_rake"))
-    kp_dir0 = _tilted(_sym("kp_caster"))
-    eps = _sym("kp_caster")
-    kp0 = axle0 - _sym("kp_offset") * sp.Matrix([sp.cos(eps), 0, sp.sin(eps)])
-
-    def hub(x: sp.Matrix) -> sp.Matrix:  # steer about the static kingpin, then the carrier
-        return carrier(_about(x, kp0, kp_dir0, delta))
-
     static = {
-        "pivot": pivot,
-        "axle": axle0,
-        "kingpin": kp0,
+        "pivot": chain.pivot,
+        "axle": chain.axle,
+        "kingpin": chain.kingpin,
         "head": hb,
         "b": _vec("b_x", "b_y", "b_z"),
         "f": _vec("f_x", "f_y", "f_z"),
     }
     pts = {
-        "pivot": pivot,
-        "axle": hub(axle0),
-        "kingpin": carrier(kp0),
+        "pivot": chain.pivot,
+        "axle": chain.hub(chain.axle),
+        "kingpin": chain.carrier(chain.kingpin),
         "head": hb,
         "b": _about(static["b"], hb, hb_axis, phi),
-        "f": hub(static["f"]),
+        "f": chain.hub(static["f"]),
     }
     links: list[tuple[str, str, str]] = []
     if para:
-        static["carrier"] = axle0
-        static["upper_pivot"] = pivot + _vec("ua_x", 0, "ua_z")
-        static["upper_joint"] = axle0 + _vec("uj_x", 0, "uj_z")
-        pts["carrier"] = joint
-        pts["upper_pivot"] = static["upper_pivot"]
-        pts["upper_joint"] = carrier(static["upper_joint"])
+        upper_static, upper_pts = _upper_link(chain)
+        static |= upper_static
+        pts |= upper_pts
         links.append(("upper-arm", "upper_pivot", "upper_joint"))
-    rl_axis0 = _tilted(_sym("rl_tilt"))
-    rl_axis = _rotate(rl_axis0, _Y, dalpha)
-    outs = []
     if layout.relay:
-        rl0 = _vec("rl_x", 0, "rl_z")
-        static.update(relay=rl0, d=_vec("d_x", "d_y", "d_z"), e=_vec("e_x", "e_y", "e_z"))
-        pts["relay"] = swingarm(rl0)
-        for n in ("d", "e"):
-            pts[n] = swingarm(_about(static[n], rl0, rl_axis0, psi))
-        rods = (("handlebar-relay", "b", "d"), ("relay-knuckle", "e", "f"))
-        outs = [("handlebar-relay", "d", "relay", rl_axis)]
+        relay_static, relay_pts, rods, outs = _relay(chain)
+        static |= relay_static
+        pts |= relay_pts
     else:
-        rods = (("handlebar-knuckle", "b", "f"),)
-    kp_axis = _rotate(kp_dir0, _Y, pitch)
+        rods, outs = (("handlebar-knuckle", "b", "f"),), []
+    kp_axis = _rotate(chain.kingpin_dir, _Y, chain.pitch)
     outs.append((rods[-1][0], "f", "kingpin", kp_axis))
     movers = {
         "b": lambda x: _about(x, hb, hb_axis, phi),
-        "f": hub,
+        "f": chain.hub,
     }
     if layout.relay:
-        movers["d"] = movers["e"] = lambda x: swingarm(_about(x, static["relay"], rl_axis0, psi))
+        rl_axis0 = _tilted(_sym("rl_tilt"))
+        movers["d"] = movers["e"] = lambda x: chain.swingarm(
+            _about(x, static["relay"], rl_axis0, psi)
+        )
     mirrors = []
     if layout.paired:
-        mirror = sp.diag(1, -1, 1)
-        slides = dict(zip(("d", "e"), (_sym("s1"), _sym("s2")), strict=False))
-        for name, a, b in rods:
-            for n in (a, b):
-                static[n + "m"] = mirror * static[n]
-                pts[n + "m"] = movers[n](static[n + "m"])
-            if layout.slider:  # the relay end's ball slides on a pin fixed in the relay,
-                # along the rod's static direction
-                n = a if a in slides else b
-                r0 = static[b + "m"] - static[a + "m"]
-                pin = _rotate(_rotate(r0 / _length(r0), rl_axis0, psi), _Y, dalpha)
-                pts[n + "m"] = pts[n + "m"] + slides[n] * pin
-            mirrors.append((name + " (mirrored)", a + "m", b + "m"))
+        mirrored_static, mirrored_pts, mirrors = _mirrored(layout, chain, rods, static, movers)
+        static |= mirrored_static
+        pts |= mirrored_pts
     closed = (*rods, *(mirrors if layout.slider else ()), *links)
-    wheel = _rotate(_rotate(_Y, kp_dir0, delta), _Y, pitch)
+    wheel = _rotate(_rotate(_Y, chain.kingpin_dir, delta), _Y, chain.pitch)
     return Geometry(
         layout=layout,
-        q=tuple(q),
+        q=tuple(_coordinates(layout)),
         u=(phi, a1),
         points=pts,
         static=static,

@@ -194,36 +194,8 @@ def dimensions(eq: sp.Eq) -> tuple[bool | None, str]:
     return c.consistent, c.text
 
 
-def derived_equations() -> dict[str, sp.Eq]:
-    """The derived counterpart of every transcribed equation (interconnected layout, the thesis concept)."""
-    kin = kinematics.derive()
-    fr, re = kin["front"], kin["rear"]
-    arms = free_bodies.swingarm_balances()
-    layout = free_bodies.LAYOUTS["interconnected"]
-    sf = free_bodies.spring_forces(layout)
-    wb = balances.derive()
-    sub = equations_of_motion.chassis_substitution()
-    # lever travels back in terms of Ds (the thesis writes eqs 10-24 in Ds)
-    to_ds = {
-        S.Dh1: S.Ds1 / fr.beta,
-        S.Dh2: S.Ds2 / re.beta,
-        S.Dh1dot: S.Ds1dot / fr.beta,
-        S.Dh2dot: S.Ds2dot / re.beta,
-    }
-    F = sf.F.subs(to_ds)
-    R1 = arms["front"].wheel_load  # in F1
-    R2 = arms["rear"].wheel_load  # in F2
-    R1F, R2F = R1.subs(S.F1, S.F), R2.subs(S.F2, S.F)
-    R1ds, R2ds = R1F.subs(S.F, F), R2F.subs(S.F, F)
-    R1dh, R2dh = R1F.subs(S.F, sf.F), R2F.subs(S.F, sf.F)
-    heave = lambda r1, r2: sp.Eq(wb.heave.lhs, wb.heave.rhs.subs({S.R1: r1, S.R2: r2}))  # noqa: E731
-    pitch = lambda r1, r2: sp.Eq(wb.pitch.lhs, wb.pitch.rhs.subs({S.R1: r1, S.R2: r2}))  # noqa: E731
-    y_of_dh = {S.Dh1: S.y1, S.Dh2: S.y2, S.Dh1dot: S.y1dot, S.Dh2dot: S.y2dot}
-    theta_sol = sp.solve(
-        [sp.Eq(S.y1, S.y - S.L1 * S.theta), sp.Eq(S.y2, S.y + S.L2 * S.theta)],
-        [S.y, S.theta],
-        dict=True,
-    )[0]
+def _kinematic_equations(fr, re) -> dict[str, sp.Eq]:
+    """Eqs 1-7 derived: the swingarms' heights, angle changes and lever travels."""
     return {
         "1": sp.Eq(S.h1_, fr.h_exact),
         "2": sp.Eq(S.h1_ + S.Dh1, fr.h_taylor),
@@ -235,10 +207,35 @@ def derived_equations() -> dict[str, sp.Eq]:
         "6a": sp.Eq(S.Dh2, re.dh_of_dalpha),
         "6": sp.Eq(S.Dalpha2, re.dalpha_of_dh),
         "7": sp.Eq(S.Ds2, re.ds_of_dh),
+    }
+
+
+def _wheel_loads(arms, sf, to_ds: dict) -> dict[str, sp.Expr]:
+    """The wheel loads of the arms' balances: in F_i (``R1``), in F (``R1F``), with F in the lever
+    travels Ds (``R1ds``) and in the wheel travels Dh (``R1dh``); the same for the rear."""
+    F = sf.F.subs(to_ds)
+    R1 = arms["front"].wheel_load  # in F1
+    R2 = arms["rear"].wheel_load  # in F2
+    R1F, R2F = R1.subs(S.F1, S.F), R2.subs(S.F2, S.F)
+    return {
+        "R1": R1,
+        "R2": R2,
+        "R1F": R1F,
+        "R2F": R2F,
+        "R1ds": R1F.subs(S.F, F),
+        "R2ds": R2F.subs(S.F, F),
+        "R1dh": R1F.subs(S.F, sf.F),
+        "R2dh": R2F.subs(S.F, sf.F),
+    }
+
+
+def _force_equations(arms, sf, to_ds: dict, loads: dict[str, sp.Expr]) -> dict[str, sp.Eq]:
+    """Eqs 8-20 derived: the wheel loads of the arms, the spring and damper forces."""
+    return {
         "8": sp.Eq(S.R1, sp.solve(arms["front"].vertical, S.R1)[0]),
-        "9": sp.Eq(S.R1, R1),
+        "9": sp.Eq(S.R1, loads["R1"]),
         "8b": sp.Eq(S.N2, arms["rear"].pivot_vertical),
-        "9b": sp.Eq(S.R2, R2),
+        "9b": sp.Eq(S.R2, loads["R2"]),
         "10": sp.Eq(S.Fk1, sf.Fk1.subs(to_ds)),
         "11": sp.Eq(S.Fk2, sf.Fk2.subs(to_ds)),
         "12": sp.Eq(S.Fd1, sf.Fd1.subs(to_ds)),
@@ -250,11 +247,29 @@ def derived_equations() -> dict[str, sp.Eq]:
         "16a": sp.Eq(S.F1, S.F2)
         if sp.expand(sf.F1 - sf.F2) == 0
         else sp.Eq(S.F1 - S.F2, sf.F1 - sf.F2),
-        "16": sp.Eq(S.F, F),
-        "17": sp.Eq(S.R1, R1F),
-        "18": sp.Eq(S.R2, R2F),
-        "19": sp.Eq(S.R1, R1ds),
-        "20": sp.Eq(S.R2, R2ds),
+        "16": sp.Eq(S.F, sf.F.subs(to_ds)),
+        "17": sp.Eq(S.R1, loads["R1F"]),
+        "18": sp.Eq(S.R2, loads["R2F"]),
+        "19": sp.Eq(S.R1, loads["R1ds"]),
+        "20": sp.Eq(S.R2, loads["R2ds"]),
+    }
+
+
+def _balance_equations(fr, re, loads: dict[str, sp.Expr]) -> dict[str, sp.Eq]:
+    """Eqs 21-37 derived: the whole body's balances with the wheel loads, and the chassis's
+    coordinates."""
+    wb = balances.derive()
+    sub = equations_of_motion.chassis_substitution()
+    heave = lambda r1, r2: sp.Eq(wb.heave.lhs, wb.heave.rhs.subs({S.R1: r1, S.R2: r2}))  # noqa: E731
+    pitch = lambda r1, r2: sp.Eq(wb.pitch.lhs, wb.pitch.rhs.subs({S.R1: r1, S.R2: r2}))  # noqa: E731
+    R1ds, R2ds, R1dh, R2dh = (loads[k] for k in ("R1ds", "R2ds", "R1dh", "R2dh"))
+    y_of_dh = {S.Dh1: S.y1, S.Dh2: S.y2, S.Dh1dot: S.y1dot, S.Dh2dot: S.y2dot}
+    theta_sol = sp.solve(
+        [sp.Eq(S.y1, S.y - S.L1 * S.theta), sp.Eq(S.y2, S.y + S.L2 * S.theta)],
+        [S.y, S.theta],
+        dict=True,
+    )[0]
+    return {
         "21": wb.heave,
         "22": heave(R1ds, R2ds),
         "23": heave(R1ds, R2ds),
@@ -278,6 +293,28 @@ def derived_equations() -> dict[str, sp.Eq]:
         "35d": sp.Eq(S.y2dot, sp.solve(sp.Eq(S.Dh2dot, S.y2dot - S.zr2dot), S.y2dot)[0]),
         "36": sp.Eq(wb.heave.lhs, heave(R1dh, R2dh).rhs.subs(y_of_dh)),
         "37": sp.Eq(wb.pitch.lhs, pitch(R1dh, R2dh).rhs.subs(y_of_dh)),
+    }
+
+
+def derived_equations() -> dict[str, sp.Eq]:
+    """The derived counterpart of every transcribed equation (interconnected layout, the thesis concept)."""
+    kin = kinematics.derive()
+    fr, re = kin["front"], kin["rear"]
+    arms = free_bodies.swingarm_balances()
+    layout = free_bodies.LAYOUTS["interconnected"]
+    sf = free_bodies.spring_forces(layout)
+    # lever travels back in terms of Ds (the thesis writes eqs 10-24 in Ds)
+    to_ds = {
+        S.Dh1: S.Ds1 / fr.beta,
+        S.Dh2: S.Ds2 / re.beta,
+        S.Dh1dot: S.Ds1dot / fr.beta,
+        S.Dh2dot: S.Ds2dot / re.beta,
+    }
+    loads = _wheel_loads(arms, sf, to_ds)
+    return {
+        **_kinematic_equations(fr, re),
+        **_force_equations(arms, sf, to_ds, loads),
+        **_balance_equations(fr, re, loads),
     }
 
 

@@ -136,14 +136,12 @@ LONG_FUNCTIONS = {
     "src/icsus/analysis/optimize.py::optimize": "owned by a parallel change (optimizer message)",
     "src/icsus/export/mjcf.py::mjcf_model": "outside this change's modules: split it at the layout change",
     "src/icsus/engine/statics.py::equilibrium": "outside this change's modules: split it at the layout change",
-    "derivation/verify.py::derived_equations": "owned by a parallel change (derivation components)",
     # merged from the parallel steering and own-bike changes; split them at the layout change
     "src/icsus/cli/steering.py::register": "argparse options of the steering command, one per line",
     "src/icsus/report/steering.py::conclusions": "merged from a parallel change (steering report)",
     "src/icsus/analysis/steering.py::analyse": "merged from a parallel change (steering mobility)",
     "src/icsus/analysis/steering.py::_solve_bump_steer": "merged from a parallel change (IPOPT problem)",
     "src/icsus/analysis/verdict.py::verdict": "merged from a parallel change (the verdict table)",
-    "derivation/steering.py::geometry": "merged from a parallel change (five linkage layouts)",
     "tests/test_steering.py::_independent": "the independent scipy loop, kept in one piece to read",
     # merged with the bounded suspension (validity warnings and the linearized branch added)
     "src/icsus/cli/frf.py::run": "merged from a parallel change (validity warnings, branch)",
