@@ -1346,9 +1346,43 @@ def load_params(
     sources: dict[str, str] = {}
     formulas: dict[str, Formula] = {}
     stated_numbers: dict[str, float] = {}  # a number given besides a formula, in one file
-    layers: list[tuple[str, dict[str, Any], dict[str, str], str | None, dict[str, Formula]]] = []
     if drive is not None:
         _check_drive(drive, "--drive")
+    layers = _documents(builtin, path)
+    stated = _merge_layers(layers, values, sources, formulas, stated_numbers)
+    where = " and ".join(label for label, *_ in layers) or "no parameter file"
+    stated = drive or stated or "shaft"
+    if stated == "shaft":
+        _drop_sprockets(values, sources, formulas)
+        values.update(SHAFT_VALUES)
+        sources.update(dict.fromkeys(SHAFT_VALUES, SHAFT_SOURCE))
+    if overrides is not None:
+        # a set that states a shaft keeps its sprocket names at the shaft's values
+        shaft = stated == "shaft" and (bool(layers) or drive is not None)
+        _add_overrides(overrides, shaft, values, sources, formulas, stated_numbers)
+    missing = [n for n in SPROCKET_NAMES if n not in values and n not in formulas]
+    if stated == "chain" and missing:  # only --drive chain gets here: a file is checked whole
+        raise ParameterError(
+            f"--drive chain: {where} has no sprocket geometry; missing {', '.join(missing)} "
+            "(give them with --set or use a chain-drive set)"
+        )
+    _apply_defaults(values, sources, formulas)
+    if required is not None:
+        if overrides is not None:
+            where = " and ".join([label for label, *_ in layers] + ["--set"])
+        _check_required(required, values, where)
+    return ParameterSet(
+        values, sources, formulas=formulas, disagreements=list(stated_numbers.items())
+    )
+
+
+#: One parameter document as read: its label, values, sources, stated drive and formulas.
+_Layer = tuple[str, dict[str, Any], dict[str, str], str | None, dict[str, Formula]]
+
+
+def _documents(builtin: str | None, path: str | os.PathLike[str] | None) -> list[_Layer]:
+    """The documents of :func:`load_params` in their order: the built-in set, then the file."""
+    layers: list[_Layer] = []
     if builtin is not None:
         label = f"built-in set {builtin!r}"
         text = _builtin_file(builtin).read_text(encoding="utf-8")
@@ -1357,12 +1391,22 @@ def load_params(
         label = os.fspath(path)
         text = read_text_file(path, "parameter file")
         layers.append((label, *_read_toml(text, label)))
-    stated: str | None = None  # the drive the last document states (key or sprocket keys)
+    return layers
+
+
+def _merge_layers(
+    layers: list[_Layer],
+    values: dict[str, float],
+    sources: dict[str, str],
+    formulas: dict[str, Formula],
+    stated_numbers: dict[str, float],
+) -> str | None:
+    """Merge the documents into the dicts, in place, a later one replacing an earlier one's
+    names; returns the drive the last document states (its key or sprocket keys), or None."""
+    stated: str | None = None
     for label, layer_values, layer_sources, layer_drive, layer_formulas in layers:
         if layer_drive == "shaft":
-            _drop_sprockets(values, sources)
-            for n in SPROCKET_NAMES:
-                formulas.pop(n, None)
+            _drop_sprockets(values, sources, formulas)
         if layer_drive is not None or any(
             n in layer_values or n in layer_formulas for n in SPROCKET_NAMES
         ):
@@ -1377,48 +1421,44 @@ def load_params(
             values.pop(n, None)
             sources[n] = layer_sources.get(n, f"derived: {n} = {f.text}")
             formulas[n] = f
-    where = " and ".join(label for label, *_ in layers) or "no parameter file"
-    stated = drive or stated or "shaft"
-    if stated == "shaft":
-        _drop_sprockets(values, sources)
-        for n in SPROCKET_NAMES:
-            formulas.pop(n, None)
-        values.update(SHAFT_VALUES)
-        sources.update(dict.fromkeys(SHAFT_VALUES, SHAFT_SOURCE))
-    if overrides is not None:
-        ovr = parse_overrides(overrides)
-        if stated == "shaft" and (layers or drive is not None):  # a set that states a shaft
-            moved = [
-                n
-                for n in ovr
-                if n in SPROCKET_NAMES and _convert(n, ovr[n], "--set") != SHAFT_VALUES[n]
-            ]
-            check_drive_use("shaft", moved, "--set")
-        _add_layer(values, sources, "--set", ovr, {n: "override" for n in ovr})
-        for n in ovr:
-            formulas.pop(n, None)
-            stated_numbers.pop(n, None)
-    missing = [n for n in SPROCKET_NAMES if n not in values and n not in formulas]
-    if stated == "chain" and missing:  # only --drive chain gets here: a file is checked whole
+    return stated
+
+
+def _add_overrides(
+    overrides: Mapping[str, Any] | Sequence[str],
+    shaft: bool,
+    values: dict[str, float],
+    sources: dict[str, str],
+    formulas: dict[str, Formula],
+    stated_numbers: dict[str, float],
+) -> None:
+    """Add the ``--set`` layer in place (its numbers replace formulas); on a set that states a
+    ``shaft`` drive, a sprocket name moved off the shaft's value is an error."""
+    ovr = parse_overrides(overrides)
+    if shaft:
+        moved = [
+            n
+            for n in ovr
+            if n in SPROCKET_NAMES and _convert(n, ovr[n], "--set") != SHAFT_VALUES[n]
+        ]
+        check_drive_use("shaft", moved, "--set")
+    _add_layer(values, sources, "--set", ovr, {n: "override" for n in ovr})
+    for n in ovr:
+        formulas.pop(n, None)
+        stated_numbers.pop(n, None)
+
+
+def _check_required(required: Iterable[str], values: Mapping[str, float], where: str) -> None:
+    """Raise :class:`ParameterError` when a name of ``required`` is unknown or not in ``values``
+    (``where`` names the documents in the message)."""
+    required = list(required)
+    for n in required:
+        _spec(n, "required")
+    missing = [n for n in required if n not in values]
+    if missing:
         raise ParameterError(
-            f"--drive chain: {where} has no sprocket geometry; missing {', '.join(missing)} "
-            "(give them with --set or use a chain-drive set)"
+            f"{where}: missing parameters needed by the model: {', '.join(missing)}"
         )
-    _apply_defaults(values, sources, formulas)
-    if required is not None:
-        required = list(required)
-        for n in required:
-            _spec(n, "required")
-        missing = [n for n in required if n not in values]
-        if missing:
-            if overrides is not None:
-                where = " and ".join([label for label, *_ in layers] + ["--set"])
-            raise ParameterError(
-                f"{where}: missing parameters needed by the model: {', '.join(missing)}"
-            )
-    return ParameterSet(
-        values, sources, formulas=formulas, disagreements=list(stated_numbers.items())
-    )
 
 
 def _add_layer(
@@ -1435,10 +1475,13 @@ def _add_layer(
         sources[name] = layer_sources.get(name, f"{label} (no source given)")
 
 
-def _drop_sprockets(values: dict[str, float], sources: dict[str, str]) -> None:
+def _drop_sprockets(
+    values: dict[str, float], sources: dict[str, str], formulas: dict[str, Formula]
+) -> None:
     for n in SPROCKET_NAMES:
         values.pop(n, None)
         sources.pop(n, None)
+        formulas.pop(n, None)
 
 
 def is_file_spec(spec: str) -> bool:
