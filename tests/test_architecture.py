@@ -126,8 +126,6 @@ LONG_FUNCTIONS = {
     # grew past 80 lines when the fork, seated-rider and monoshock options met at one merge: to
     # be split (each option's part into its component) by the next change that touches them
     "src/icsus/report/ride.py::render": "the seated rider's columns beside the rigid rider's",
-    "src/icsus/report/braking.py::render": "owned by a parallel change",
-    "src/icsus/report/traction.py::render": "owned by a parallel change",
     "src/icsus/analysis/ride.py::ride_time": "owned by a parallel change",
     "src/icsus/analysis/steering.py::load_geometry": "owned by a parallel change",
     "src/icsus/analysis/steering.py::optimize_bump_steer": "owned by a parallel change",

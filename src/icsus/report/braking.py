@@ -137,7 +137,6 @@ def conclusions(nums: BrakingNumbers) -> list[str]:
 
 def render(rep: Report, nums: BrakingNumbers) -> None:
     """The geometry, the table, time histories, side-view strips and an animation."""
-    from ..plot import sideview
     from . import figures
 
     texts = conclusions(nums)
@@ -147,6 +146,31 @@ def render(rep: Report, nums: BrakingNumbers) -> None:
         f"RSV1000 test quoted in thesis §2.2); {DURATION:g} s from static equilibrium."
     )
     rep.conclude(texts[0])
+    _layout_table(rep, nums)
+    runs = nums.figure_data.get("runs")
+    if runs:
+        path = figures.time_histories(
+            runs,
+            [
+                "Fb1",
+                ("theta", ("interconnected",)),
+                ("theta", ("conventional", "hybrid")),
+                "R1",
+                "R2",
+            ],
+            rep.figures / "braking.png",
+            title=f"Braking to Fb1 = {nums.Fb1_N:g} N over {nums.ramp_s:g} s",
+        )
+        rep.figure(path, "Hard braking: brake force, pitch and wheel loads.")
+        _side_views(rep, nums, runs)
+    for text in texts[1:]:
+        rep.conclude(text)
+    rep.numbers["geometry"] = {k: nums.geometry[k] for k in ("anti_dive", "anti_squat")}
+    rep.numbers["braking"] = nums.layouts
+
+
+def _layout_table(rep: Report, nums: BrakingNumbers) -> None:
+    """Add the table of the layouts' pitch, load transfer and rear lift-off to ``rep``."""
     rep.table(
         (
             "layout",
@@ -168,60 +192,46 @@ def render(rep: Report, nums: BrakingNumbers) -> None:
             for name, rec in nums.layouts.items()
         ],
     )
-    runs = nums.figure_data.get("runs")
-    if runs:
-        path = figures.time_histories(
-            runs,
-            [
-                "Fb1",
-                ("theta", ("interconnected",)),
-                ("theta", ("conventional", "hybrid")),
-                "R1",
-                "R2",
-            ],
-            rep.figures / "braking.png",
-            title=f"Braking to Fb1 = {nums.Fb1_N:g} N over {nums.ramp_s:g} s",
+
+
+def _side_views(rep: Report, nums: BrakingNumbers, runs: list) -> None:
+    """Add each layout's side-view strip of the first second of braking and the conventional
+    layout's animation to ``rep``."""
+    from ..plot import sideview
+
+    geom = sideview.Geometry.from_params(nums.figure_data["params"])
+    for r in runs:
+        # the first second, or until the pitch reaches 15 deg (the linear model's reach is less)
+        n = int(
+            min(
+                np.searchsorted(r.t, 1.0),
+                np.argmax(np.abs(r.theta) > math.radians(15)) or r.t.size,
+            )
         )
-        rep.figure(path, "Hard braking: brake force, pitch and wheel loads.")
-        geom = sideview.Geometry.from_params(nums.figure_data["params"])
-        for r in runs:
-            # the first second, or until the pitch reaches 15 deg (the linear model's reach is less)
-            n = int(
-                min(
-                    np.searchsorted(r.t, 1.0),
-                    np.argmax(np.abs(r.theta) > math.radians(15)) or r.t.size,
-                )
-            )
-            p = sideview.frame_strip(
-                geom,
-                r.t[:n],
-                r.y[:n],
-                r.theta[:n],
-                rep.figures / f"braking_strip_{r.model}.png",
-                frames=5,
-                title=f"{r.model}: braking, first {r.t[n - 1]:.2f} s",
-            )
-            rep.figure(
-                p, f"Side view of the {r.model} layout during braking (true scale; grey: at rest)."
-            )
-        cv_run = next(r for r in runs if r.model == "conventional")
-        gif = sideview.animate(
+        p = sideview.frame_strip(
             geom,
-            cv_run.t[:1500],
-            cv_run.y[:1500],
-            cv_run.theta[:1500],
-            rep.figures / "braking_conventional.gif",
-            exaggerate=2.0,
-            max_frames=30,
-            title="conventional braking",
+            r.t[:n],
+            r.y[:n],
+            r.theta[:n],
+            rep.figures / f"braking_strip_{r.model}.png",
+            frames=5,
+            title=f"{r.model}: braking, first {r.t[n - 1]:.2f} s",
         )
         rep.figure(
-            gif, "Animation: the conventional layout in the first 1.5 s of braking (motion ×2)."
+            p, f"Side view of the {r.model} layout during braking (true scale; grey: at rest)."
         )
-    for text in texts[1:]:
-        rep.conclude(text)
-    rep.numbers["geometry"] = {k: nums.geometry[k] for k in ("anti_dive", "anti_squat")}
-    rep.numbers["braking"] = nums.layouts
+    cv_run = next(r for r in runs if r.model == "conventional")
+    gif = sideview.animate(
+        geom,
+        cv_run.t[:1500],
+        cv_run.y[:1500],
+        cv_run.theta[:1500],
+        rep.figures / "braking_conventional.gif",
+        exaggerate=2.0,
+        max_frames=30,
+        title="conventional braking",
+    )
+    rep.figure(gif, "Animation: the conventional layout in the first 1.5 s of braking (motion ×2).")
 
 
 SECTION = Section("braking", compute, render)

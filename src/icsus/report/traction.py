@@ -300,18 +300,39 @@ def render(rep: Report, nums: TractionNumbers) -> None:
         rep.figure(path, "Equations as printed: heave and pitch magnitude on a log scale.")
     rep.conclude(texts.pop(0))
     if nums.figure_claims:
-        c = nums.figure_claims
-        rep.table(
-            ("§5 says", *c["verdicts"]),
-            [
-                (
-                    f"{st['figure']}: “{st['quote']}” ({st['criterion']})",
-                    *("yes" if v[st["key"]] else "no" for v in c["verdicts"].values()),
-                )
-                for st in c["statements"]
-            ],
-        )
+        _claims_table(rep, nums.figure_claims)
         rep.conclude(texts.pop(0))
+    _layout_table(rep, nums)
+    if runs:
+        _layout_figures(rep, nums, runs)
+    for text in texts:
+        rep.conclude(text)
+    rep.numbers["traction"] = {
+        "Ft2_N": Ft2,
+        "thesis-as-printed": nums.thesis_as_printed,
+        **nums.layouts,
+        "rigid_body_load_transfer_N": nums.rigid_body_load_transfer_N,
+        "tyred_load_transfer": nums.tyred_transfer,
+        "thesis_figures": nums.figure_claims,
+    }
+
+
+def _claims_table(rep: Report, claims: dict[str, Any]) -> None:
+    """Add the table of §5's statements on its figures, held or not by each layout, to ``rep``."""
+    rep.table(
+        ("§5 says", *claims["verdicts"]),
+        [
+            (
+                f"{st['figure']}: “{st['quote']}” ({st['criterion']})",
+                *("yes" if v[st["key"]] else "no" for v in claims["verdicts"].values()),
+            )
+            for st in claims["statements"]
+        ],
+    )
+
+
+def _layout_table(rep: Report, nums: TractionNumbers) -> None:
+    """Add the table of the corrected layouts' pitch, heave, load transfer and lift-off."""
     rep.table(
         (
             "layout",
@@ -335,37 +356,33 @@ def render(rep: Report, nums: TractionNumbers) -> None:
             for name, rec in nums.layouts.items()
         ],
     )
-    if runs:
-        for d in DURATIONS:
-            path = figures.time_histories(
-                [runs[(n, d)] for n in DESIGNS],
-                [
-                    "y",
-                    ("theta", ("interconnected",)),
-                    ("theta", ("conventional", "hybrid")),
-                    "load_transfer",
-                ],
-                rep.figures / f"traction_{int(d)}s.png",
-                title=f"Traction step Ft2 = {Ft2:g} N, {d:g} s (corrected layouts)",
-            )
-            rep.figure(path, f"Corrected layouts under the thesis's traction step, {d:g} s.")
+
+
+def _layout_figures(rep: Report, nums: TractionNumbers, runs: dict) -> None:
+    """Add the corrected layouts' time histories of each duration and of the first 2 s."""
+    from . import figures
+
+    Ft2 = nums.Ft2_N
+    for d in DURATIONS:
         path = figures.time_histories(
-            nums.figure_data["short"],
-            ["y", "theta", "R1", "R2"],
-            rep.figures / "traction_2s_conventional_hybrid.png",
-            title=f"Traction step Ft2 = {Ft2:g} N, first 2 s: the layouts with pitch stiffness",
+            [runs[(n, d)] for n in DESIGNS],
+            [
+                "y",
+                ("theta", ("interconnected",)),
+                ("theta", ("conventional", "hybrid")),
+                "load_transfer",
+            ],
+            rep.figures / f"traction_{int(d)}s.png",
+            title=f"Traction step Ft2 = {Ft2:g} N, {d:g} s (corrected layouts)",
         )
-        rep.figure(path, "The first 2 s of the step on the conventional and hybrid layouts.")
-    for text in texts:
-        rep.conclude(text)
-    rep.numbers["traction"] = {
-        "Ft2_N": Ft2,
-        "thesis-as-printed": nums.thesis_as_printed,
-        **nums.layouts,
-        "rigid_body_load_transfer_N": nums.rigid_body_load_transfer_N,
-        "tyred_load_transfer": nums.tyred_transfer,
-        "thesis_figures": nums.figure_claims,
-    }
+        rep.figure(path, f"Corrected layouts under the thesis's traction step, {d:g} s.")
+    path = figures.time_histories(
+        nums.figure_data["short"],
+        ["y", "theta", "R1", "R2"],
+        rep.figures / "traction_2s_conventional_hybrid.png",
+        title=f"Traction step Ft2 = {Ft2:g} N, first 2 s: the layouts with pitch stiffness",
+    )
+    rep.figure(path, "The first 2 s of the step on the conventional and hybrid layouts.")
 
 
 SECTION = Section("traction", compute, render)
