@@ -125,7 +125,6 @@ MAX_LINES = 80
 LONG_FUNCTIONS = {
     # grew past 80 lines when the fork, seated-rider and monoshock options met at one merge: to
     # be split (each option's part into its component) by the next change that touches them
-    "src/icsus/report/ride.py::render": "the seated rider's columns beside the rigid rider's",
     "src/icsus/analysis/ride.py::ride_time": "owned by a parallel change",
     "src/icsus/analysis/steering.py::load_geometry": "owned by a parallel change",
     "src/icsus/analysis/steering.py::optimize_bump_steer": "owned by a parallel change",
@@ -135,7 +134,6 @@ LONG_FUNCTIONS = {
     "src/icsus/engine/statics.py::equilibrium": "outside this change's modules: split it at the layout change",
     # merged from the parallel steering and own-bike changes; split them at the layout change
     "src/icsus/cli/steering.py::register": "argparse options of the steering command, one per line",
-    "src/icsus/report/steering.py::conclusions": "merged from a parallel change (steering report)",
     "src/icsus/analysis/steering.py::analyse": "merged from a parallel change (steering mobility)",
     "src/icsus/analysis/steering.py::_solve_bump_steer": "merged from a parallel change (IPOPT problem)",
     "src/icsus/analysis/verdict.py::verdict": "merged from a parallel change (the verdict table)",

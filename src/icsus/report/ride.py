@@ -230,6 +230,21 @@ def conclusions(nums: RideNumbers) -> list[str]:
     return [c for c in (*out, conclusion_carpet(nums)) if c is not None]
 
 
+def _caveats(rep: Report, nums: RideNumbers) -> None:
+    """Add each layout's caveats to ``rep``: a note once, where it first applies; a DLC above 1/3."""
+    caveats = sorted({note for d in nums.layouts.values() for note in d.get("notes", [])})
+    for name, d in nums.layouts.items():
+        for note in d.get("notes", []):
+            if note in caveats:
+                rep.para(f"Caveat ({name}): {note}.")
+                caveats.remove(note)
+        if "dlc_above_third" in d.get("warnings", []):
+            rep.para(
+                f"Caveat ({name}): a DLC above 1/3; the wheel load reaches zero within three "
+                "standard deviations, so the Gaussian lift probability is indicative only."
+            )
+
+
 def render(rep: Report, nums: RideNumbers) -> None:
     """The table, the seat PSD and carpet figures, the conclusions."""
     from ..plot import ride
@@ -289,17 +304,7 @@ def render(rep: Report, nums: RideNumbers) -> None:
             for n, d in nums.layouts.items()
         ],
     )
-    caveats = sorted({note for d in nums.layouts.values() for note in d.get("notes", [])})
-    for name, d in nums.layouts.items():
-        for note in d.get("notes", []):
-            if note in caveats:
-                rep.para(f"Caveat ({name}): {note}.")
-                caveats.remove(note)
-        if "dlc_above_third" in d.get("warnings", []):
-            rep.para(
-                f"Caveat ({name}): a DLC above 1/3; the wheel load reaches zero within three "
-                "standard deviations, so the Gaussian lift probability is indicative only."
-            )
+    _caveats(rep, nums)
     fd = nums.figure_data
     if fd:
         path = ride.psd_compare_plot(

@@ -106,89 +106,115 @@ def compute(ps: Any) -> SteeringNumbers:
     )
 
 
-def conclusions(nums: SteeringNumbers) -> list[str]:
-    """What the numbers say: the thesis's lock-up, the mobile default, the optimum and its cost."""
-    out = []
+def _conclusion_thesis(nums: SteeringNumbers) -> str | None:
+    """The thesis's four-rod linkage: whether it assembles, steers and rides, or locks."""
     four = nums.layouts.get(THESIS, {})
     if "error" in four:
-        out.append(
-            f"The thesis's four-rod linkage does not assemble on these points: {four['error']}"
+        return f"The thesis's four-rod linkage does not assemble on these points: {four['error']}"
+    if not four:
+        return None
+    locks = four["mobility"] < 2
+    return (
+        f"The thesis's four-rod linkage (Fig 5.3) has mobility {four['mobility']} "
+        f"(Kutzbach-Gruebler {four['gruebler']}, {four['mobility_static']} at static "
+        "straight-ahead from the Jacobian's rank)"
+        + (
+            f": it locks. With the loop closed on each stage's first rod, the "
+            f"{four['locking_rod']} rod would have to change length by up to "
+            f"{four['rod_length_mismatch_mm']:.1f} mm over travel x steer, so with rigid rods "
+            "the steering locks the front suspension; the thesis's paired rods need one rod "
+            "per stage, a sliding end or compliance."
+            if locks
+            else ": it steers and rides on these points."
         )
-    elif four:
-        locks = four["mobility"] < 2
-        out.append(
-            f"The thesis's four-rod linkage (Fig 5.3) has mobility {four['mobility']} "
-            f"(Kutzbach-Gruebler {four['gruebler']}, {four['mobility_static']} at static "
-            "straight-ahead from the Jacobian's rank)"
-            + (
-                f": it locks. With the loop closed on each stage's first rod, the "
-                f"{four['locking_rod']} rod would have to change length by up to "
-                f"{four['rod_length_mismatch_mm']:.1f} mm over travel x steer, so with rigid rods "
-                "the steering locks the front suspension; the thesis's paired rods need one rod "
-                "per stage, a sliding end or compliance."
-                if locks
-                else ": it steers and rides on these points."
-            )
-        )
+    )
+
+
+def _conclusion_default(nums: SteeringNumbers) -> str | None:
+    """The default layout: its mobility, caster, trail and bump steer on the thesis's points."""
     d = nums.layouts.get(nums.default, {})
+    if not d or "error" in d:
+        return None
     ok = ACCEPTABLE_DEG_PER_10MM
-    if d and "error" not in d:
-        c_lo, c_hi = d["caster_range_deg"]
-        t_lo, t_hi = d["trail_range_mm"]
-        out.append(
-            f"The default {nums.default} layout has mobility {d['mobility']}: it steers and "
-            f"rides. Its kingpin keeps its caster ({c_lo:.2f}-{c_hi:.2f} deg over the travel) and "
-            f"trail stays at {t_lo:.0f}-{t_hi:.0f} mm with the handlebar straight, but the "
-            f"thesis's rod points give it bump steer {d['bump_steer_deg_per_10mm']:+.2f} deg per "
-            f"10 mm at static and a peak of {d['peak_bump_steer_deg_per_10mm']:.2f} over travel x "
-            f"steer (+-{d['steer_lock_deg']:.0f} deg of lock), "
-            + ("above" if d["peak_bump_steer_deg_per_10mm"] > ok else "within")
-            + f" the {ok:g} deg per 10 mm a designer would accept."
-        )
+    c_lo, c_hi = d["caster_range_deg"]
+    t_lo, t_hi = d["trail_range_mm"]
+    return (
+        f"The default {nums.default} layout has mobility {d['mobility']}: it steers and "
+        f"rides. Its kingpin keeps its caster ({c_lo:.2f}-{c_hi:.2f} deg over the travel) and "
+        f"trail stays at {t_lo:.0f}-{t_hi:.0f} mm with the handlebar straight, but the "
+        f"thesis's rod points give it bump steer {d['bump_steer_deg_per_10mm']:+.2f} deg per "
+        f"10 mm at static and a peak of {d['peak_bump_steer_deg_per_10mm']:.2f} over travel x "
+        f"steer (+-{d['steer_lock_deg']:.0f} deg of lock), "
+        + ("above" if d["peak_bump_steer_deg_per_10mm"] > ok else "within")
+        + f" the {ok:g} deg per 10 mm a designer would accept."
+    )
+
+
+def _conclusion_relay_rod(nums: SteeringNumbers) -> str | None:
+    """The kingpin on the swingarm alone (relay-rod): caster and trail follow the arm."""
     arm = nums.layouts.get("relay-rod", {})
-    if arm and "error" not in arm:
-        c_lo, c_hi = arm["caster_range_deg"]
-        t_lo, t_hi = arm["trail_range_mm"]
-        out.append(
-            f"With the kingpin on the swingarm alone (relay-rod) caster follows the arm, "
-            f"{c_lo:.1f}-{c_hi:.1f} deg, and trail {t_lo:.0f}-{t_hi:.0f} mm over the travel: the "
-            "parallelogram's upper arm is what keeps rake and trail."
+    if not arm or "error" in arm:
+        return None
+    c_lo, c_hi = arm["caster_range_deg"]
+    t_lo, t_hi = arm["trail_range_mm"]
+    return (
+        f"With the kingpin on the swingarm alone (relay-rod) caster follows the arm, "
+        f"{c_lo:.1f}-{c_hi:.1f} deg, and trail {t_lo:.0f}-{t_hi:.0f} mm over the travel: the "
+        "parallelogram's upper arm is what keeps rake and trail."
+    )
+
+
+def _conclusions_optimum(opt: dict[str, Any]) -> list[str]:
+    """The optimum's two conclusions: what IPOPT gains (and the larger box), and its cost."""
+    ok = ACCEPTABLE_DEG_PER_10MM
+    moved = ", ".join(f"{k} {v:+.0f} mm" for k, v in opt["moved_mm"].items())
+    act = [a["text"] for a in opt["active_bounds"]]
+    line = (
+        f"IPOPT moves the rod ends ({moved}) and cuts the peak bump steer over the whole "
+        f"travel x steer range by a factor {opt['improvement_factor']:.1f}, to "
+        f"{opt['bump_steer_peak_deg_per_10mm']:.3f} deg per 10 mm (straight ahead "
+        f"{opt['bump_steer_peak_straight_ahead_deg_per_10mm']:.3f}), at the static ratio "
+        f"{opt['steering_ratio']:.4f} (target {opt['steering_ratio_target']:.4f}) with caster "
+        f"constant to {opt['caster_range_deg']:.3f} deg and trail to "
+        f"{opt['trail_range_m'] * 1e3:.2f} mm (KKT stationarity {opt['kkt']['stationarity']:.1e}); "
+        + ("active: " + "; ".join(act) if act else "no bound is active")
+        + "."
+    )
+    lb = opt.get("larger_box")
+    if lb and "error" not in lb:
+        line += (
+            f" The optimum sits on the packaging box: a box of +-{lb['box_m'] * 1e3:.0f} mm "
+            f"gives {lb['bump_steer_peak_deg_per_10mm']:.3f} deg per 10 mm ({lb['gain']:+.0%})."
         )
-    opt = nums.optimum
-    if opt:
-        moved = ", ".join(f"{k} {v:+.0f} mm" for k, v in opt["moved_mm"].items())
-        act = [a["text"] for a in opt["active_bounds"]]
-        line = (
-            f"IPOPT moves the rod ends ({moved}) and cuts the peak bump steer over the whole "
-            f"travel x steer range by a factor {opt['improvement_factor']:.1f}, to "
-            f"{opt['bump_steer_peak_deg_per_10mm']:.3f} deg per 10 mm (straight ahead "
-            f"{opt['bump_steer_peak_straight_ahead_deg_per_10mm']:.3f}), at the static ratio "
-            f"{opt['steering_ratio']:.4f} (target {opt['steering_ratio_target']:.4f}) with caster "
-            f"constant to {opt['caster_range_deg']:.3f} deg and trail to "
-            f"{opt['trail_range_m'] * 1e3:.2f} mm (KKT stationarity {opt['kkt']['stationarity']:.1e}); "
-            + ("active: " + "; ".join(act) if act else "no bound is active")
-            + "."
+    elif lb:
+        line += f" The optimum sits on the packaging box; a larger box: {lb['error']}"
+    lo, hi = opt["steering_ratio_range"]
+    cost = (
+        f"Its cost: the steering ratio varies over the steer range by {lo:.3f}-{hi:.3f} "
+        f"(band +-{opt['steering_ratio_band']:.0%}), and the rod ends move by up to "
+        f"{max(abs(v) for v in opt['moved_mm'].values()):.0f} mm, a packaging question; "
+        + (
+            "the peak is still above the acceptable bump steer."
+            if opt["bump_steer_peak_deg_per_10mm"] > ok
+            else "the peak is within the acceptable bump steer."
         )
-        lb = opt.get("larger_box")
-        if lb and "error" not in lb:
-            line += (
-                f" The optimum sits on the packaging box: a box of +-{lb['box_m'] * 1e3:.0f} mm "
-                f"gives {lb['bump_steer_peak_deg_per_10mm']:.3f} deg per 10 mm ({lb['gain']:+.0%})."
-            )
-        elif lb:
-            line += f" The optimum sits on the packaging box; a larger box: {lb['error']}"
-        out.append(line)
-        lo, hi = opt["steering_ratio_range"]
-        out.append(
-            f"Its cost: the steering ratio varies over the steer range by {lo:.3f}-{hi:.3f} "
-            f"(band +-{opt['steering_ratio_band']:.0%}), and the rod ends move by up to "
-            f"{max(abs(v) for v in opt['moved_mm'].values()):.0f} mm, a packaging question; "
-            + (
-                "the peak is still above the acceptable bump steer."
-                if opt["bump_steer_peak_deg_per_10mm"] > ok
-                else "the peak is within the acceptable bump steer."
-            )
+    )
+    return [line, cost]
+
+
+def conclusions(nums: SteeringNumbers) -> list[str]:
+    """What the numbers say: the thesis's lock-up, the mobile default, the optimum and its cost."""
+    out = [
+        text
+        for text in (
+            _conclusion_thesis(nums),
+            _conclusion_default(nums),
+            _conclusion_relay_rod(nums),
         )
+        if text is not None
+    ]
+    if nums.optimum:
+        out += _conclusions_optimum(nums.optimum)
     return out
 
 
