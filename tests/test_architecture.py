@@ -125,7 +125,6 @@ MAX_LINES = 80
 LONG_FUNCTIONS = {
     # grew past 80 lines when the fork, seated-rider and monoshock options met at one merge: to
     # be split (each option's part into its component) by the next change that touches them
-    "src/icsus/analysis/ride.py::ride_time": "owned by a parallel change",
     "src/icsus/analysis/steering.py::load_geometry": "owned by a parallel change",
     "src/icsus/analysis/steering.py::optimize_bump_steer": "owned by a parallel change",
     "src/icsus/analysis/distributed.py::definition": "owned by a parallel change (store metadata)",

@@ -766,12 +766,47 @@ def ride_time(
     dx : float
         Road profile spacing [m]; the road's spatial Nyquist frequency v/(2 dx) must exceed the band.
     """
-    from ..engine.simulate import simulate
-
     case = _Case.of(model, params, road_class, speed, band)
-    m, cls, v, (lo, hi), static = case.model, case.road_class, case.speed, case.band, case.static
     _seat(params)  # no seat point: refused before any run
     seeds = [int(s) for s in seeds]
+    _check_time_method(case, seeds, duration, discard, dx)
+    runs = [_seed_run(case, params, seed, duration, discard, dx) for seed in seeds]
+    rms, stderr = _seed_means(case, runs)
+    cf = float(np.mean([r.crest for r in runs]))
+    mv = float(np.mean([r.mtvv for r in runs]))
+    notes = []
+    if cf > CREST_FACTOR_LIMIT:
+        notes.append(
+            f"crest factor {cf:.3g} > {CREST_FACTOR_LIMIT:g}: the basic (weighted RMS) method of "
+            "ISO 2631-1 §6.2 does not apply; judge by the MTVV or the VDV (§6.3)"
+        )
+    refused = "seat_wk_accel" in case.refused
+    if refused:
+        cf = mv = math.nan
+    f, psd = _mean_psd(case, runs)
+    grid = {"seeds": seeds, "duration_s": duration, "discard_s": discard, "fs_hz": FS_HZ}
+    return case.result(
+        "time",
+        rms,
+        f,
+        psd,
+        grid,
+        params=params,
+        stderr=stderr,
+        vdv_seat=None if refused else float(np.mean([r.vdv for r in runs])),
+        crest_factor=cf,
+        mtvv=mv,
+        lift_fraction={i: float(np.mean([r.lift[i] for r in runs])) for i in ("1", "2")},
+        notes=notes,
+        warnings=[w for r in runs for w in r.warnings],
+    )
+
+
+def _check_time_method(
+    case: _Case, seeds: list[int], duration: float, discard: float, dx: float
+) -> None:
+    """Raise :class:`IcsusError` when :func:`ride_time` cannot run the case on these settings."""
+    m, v, hi = case.model, case.speed, case.band[1]
     if not seeds:
         raise IcsusError("the time method needs at least one seed")
     if not (math.isfinite(duration) and math.isfinite(discard) and 0 <= discard < duration):
@@ -786,100 +821,116 @@ def ride_time(
         raise IcsusError(
             f"the time method cannot run {m.name}: {case.infinite[unstable[0]]} ({', '.join(unstable)})"
         )
-    from scipy import signal
-
-    runs: list[dict[str, float]] = []
-    vdvs, psds, crests, mtvvs, warnings = [], [], [], [], []
-    lifts: dict[str, list[float]] = {"1": [], "2": []}
     if duration - discard < MTVV_TAU_S:
         raise IcsusError(
             f"the kept record of {duration - discard:g} s is shorter than the MTVV's "
             f"{MTVV_TAU_S:g} s window; lengthen duration or shorten discard"
         )
-    for seed in seeds:
-        # the road repeats over the kept record: its harmonics are orthogonal there, so each
-        # seed's mean square is the spectral sum (no leakage between them), not a scatter
-        man = Road(
-            cls=cls, v=v, seed=seed, dx=dx, n_min=lo / v, n_max=hi / v, period=duration - discard
-        )
-        res = simulate(m, params, man, duration=duration, dt=1.0 / FS_HZ)
-        # one period exactly: [discard, duration), the sample at the end is the first's repeat
-        keep = (res.t >= discard - 1e-9) & (res.t < duration - 0.5 / FS_HZ)
-        warnings += validity.check_time_history(
-            m,
-            params,
-            {
-                n: res[n][keep]
-                for n in ("R1", "R2", "Dh1", "Dh2", "q1", "q2", "theta")
-                if n in res.names
-            },
-            static={n: float(case.ss.y0[case.ss.output_names.index(n)]) for n in ("Dh1", "Dh2")},
-        )
-        seat, seat_x = seat_accelerations(params, res["yddot"], res["thetaddot"])
-        sig = {
-            "cg_accel": res["yddot"],
-            "seat_accel": seat,
-            "seat_wk_accel": weight_signal(seat, FS_HZ, "Wk"),
-            "rider_wk_accel": weight_signal(
-                res[_RIDER_OUTPUT] if _RIDER_OUTPUT in m.output_names else seat, FS_HZ, "Wk"
-            ),
-            "seat_accel_x": seat_x,
-            "seat_wd_accel_x": weight_signal(seat_x, FS_HZ, "Wd"),
-            "R1_dlc": (res["R1"] - static["R1_static"]) / static["R1_static"],
-            "R2_dlc": (res["R2"] - static["R2_static"]) / static["R2_static"],
-            "travel1": res["Dh1"],
-            "travel2": res["Dh2"],
-        }
-        kept = {k: s[keep] for k, s in sig.items()}
-        runs.append({k: float(np.sqrt(np.mean(s * s))) for k, s in kept.items()})
-        runs[-1]["a_v"] = vector_sum(awx=runs[-1]["seat_wd_accel_x"], awz=runs[-1]["seat_wk_accel"])
-        aw = kept["seat_wk_accel"]
-        vdvs.append(float((np.sum(aw**4) / FS_HZ) ** 0.25))
-        crests.append(crest_factor(aw))
-        mtvvs.append(mtvv(aw, FS_HZ))
-        for i in ("1", "2"):
-            # off the road: a unilateral tyre carries exactly 0, a bilateral contact pulls (< 0)
-            lifts[i].append(float(np.mean(res[f"R{i}"][keep] <= 0.0)))
-        fw, spectra = None, {}
-        for k, s in kept.items():
-            fw, spectra[k] = signal.welch(s, fs=FS_HZ, nperseg=min(s.size, 4096))
-        psds.append(spectra)
+
+
+@dataclass(frozen=True)
+class _SeedRun:
+    """The figures of one seed's run of :func:`ride_time`, over the kept record."""
+
+    rms: dict[str, float]  # by ride quantity, and a_v
+    vdv: float  # the seat's Wk vibration dose value
+    crest: float  # the seat's Wk crest factor
+    mtvv: float  # the seat's Wk maximum transient vibration value
+    lift: dict[str, float]  # by wheel "1", "2": the fraction of the time off the road
+    fw: np.ndarray  # the Welch frequencies
+    spectra: dict[str, np.ndarray]  # by ride quantity: the Welch periodogram
+    warnings: list  # the validity warnings of the histories
+
+
+def _seed_run(
+    case: _Case, params: Mapping[str, float], seed: int, duration: float, discard: float, dx: float
+) -> _SeedRun:
+    """One seed's road run through :func:`icsus.engine.simulate.simulate`, its figures."""
+    from scipy import signal
+
+    from ..engine.simulate import simulate
+
+    m, cls, v, (lo, hi) = case.model, case.road_class, case.speed, case.band
+    # the road repeats over the kept record: its harmonics are orthogonal there, so each
+    # seed's mean square is the spectral sum (no leakage between them), not a scatter
+    man = Road(
+        cls=cls, v=v, seed=seed, dx=dx, n_min=lo / v, n_max=hi / v, period=duration - discard
+    )
+    res = simulate(m, params, man, duration=duration, dt=1.0 / FS_HZ)
+    # one period exactly: [discard, duration), the sample at the end is the first's repeat
+    keep = (res.t >= discard - 1e-9) & (res.t < duration - 0.5 / FS_HZ)
+    warnings = validity.check_time_history(
+        m,
+        params,
+        {
+            n: res[n][keep]
+            for n in ("R1", "R2", "Dh1", "Dh2", "q1", "q2", "theta")
+            if n in res.names
+        },
+        static={n: float(case.ss.y0[case.ss.output_names.index(n)]) for n in ("Dh1", "Dh2")},
+    )
+    kept = {k: s[keep] for k, s in _seed_signals(case, params, res).items()}
+    rms = {k: float(np.sqrt(np.mean(s * s))) for k, s in kept.items()}
+    rms["a_v"] = vector_sum(awx=rms["seat_wd_accel_x"], awz=rms["seat_wk_accel"])
+    aw = kept["seat_wk_accel"]
+    fw, spectra = None, {}
+    for k, s in kept.items():
+        fw, spectra[k] = signal.welch(s, fs=FS_HZ, nperseg=min(s.size, 4096))
+    return _SeedRun(
+        rms=rms,
+        vdv=float((np.sum(aw**4) / FS_HZ) ** 0.25),
+        crest=crest_factor(aw),
+        mtvv=mtvv(aw, FS_HZ),
+        # off the road: a unilateral tyre carries exactly 0, a bilateral contact pulls (< 0)
+        lift={i: float(np.mean(res[f"R{i}"][keep] <= 0.0)) for i in ("1", "2")},
+        fw=fw,
+        spectra=spectra,
+        warnings=list(warnings),
+    )
+
+
+def _seed_signals(case: _Case, params: Mapping[str, float], res: Any) -> dict[str, np.ndarray]:
+    """The ride quantities' histories of one run (:data:`RIDE_QUANTITIES`), the whole run."""
+    static = case.static
+    seat, seat_x = seat_accelerations(params, res["yddot"], res["thetaddot"])
+    return {
+        "cg_accel": res["yddot"],
+        "seat_accel": seat,
+        "seat_wk_accel": weight_signal(seat, FS_HZ, "Wk"),
+        "rider_wk_accel": weight_signal(
+            res[_RIDER_OUTPUT] if _RIDER_OUTPUT in case.model.output_names else seat, FS_HZ, "Wk"
+        ),
+        "seat_accel_x": seat_x,
+        "seat_wd_accel_x": weight_signal(seat_x, FS_HZ, "Wd"),
+        "R1_dlc": (res["R1"] - static["R1_static"]) / static["R1_static"],
+        "R2_dlc": (res["R2"] - static["R2_static"]) / static["R2_static"],
+        "travel1": res["Dh1"],
+        "travel2": res["Dh2"],
+    }
+
+
+def _mean_psd(case: _Case, runs: list[_SeedRun]) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The frequencies in the band and the mean periodogram over the seeds of every ride
+    quantity there, with the road's temporal PSD (``"road"``)."""
+    (lo, hi), fw = case.band, runs[-1].fw
+    sel = (fw >= lo) & (fw <= hi)
+    psd = {k: np.mean([r.spectra[k] for r in runs], axis=0)[sel] for k in RIDE_QUANTITIES}
+    psd["road"] = road_temporal_psd(fw[sel], case.road_class, case.speed)
+    return fw[sel], psd
+
+
+def _seed_means(case: _Case, runs: list[_SeedRun]) -> tuple[dict[str, float], dict[str, float]]:
+    """The means over the seeds of every ride quantity's RMS and a_v, and their standard errors
+    (NaN of one seed; none of a refused quantity)."""
     names = (*RIDE_QUANTITIES, "a_v")
-    rms = {k: float(np.mean([r[k] for r in runs])) for k in names}
+    rms = {k: float(np.mean([r.rms[k] for r in runs])) for k in names}
     n = len(runs)
     stderr = {
-        k: (float(np.std([r[k] for r in runs], ddof=1) / math.sqrt(n)) if n > 1 else math.nan)
+        k: (float(np.std([r.rms[k] for r in runs], ddof=1) / math.sqrt(n)) if n > 1 else math.nan)
         for k in names
         if k not in case.refused
     }
-    cf, mv = float(np.mean(crests)), float(np.mean(mtvvs))
-    notes = []
-    if cf > CREST_FACTOR_LIMIT:
-        notes.append(
-            f"crest factor {cf:.3g} > {CREST_FACTOR_LIMIT:g}: the basic (weighted RMS) method of "
-            "ISO 2631-1 §6.2 does not apply; judge by the MTVV or the VDV (§6.3)"
-        )
-    if "seat_wk_accel" in case.refused:
-        cf = mv = math.nan
-    sel = (fw >= lo) & (fw <= hi)
-    psd = {k: np.mean([p[k] for p in psds], axis=0)[sel] for k in RIDE_QUANTITIES}
-    psd["road"] = road_temporal_psd(fw[sel], cls, v)
-    grid = {"seeds": seeds, "duration_s": duration, "discard_s": discard, "fs_hz": FS_HZ}
-    return case.result(
-        "time",
-        rms,
-        fw[sel],
-        psd,
-        grid,
-        params=params,
-        stderr=stderr,
-        vdv_seat=float(np.mean(vdvs)) if "seat_wk_accel" not in case.refused else None,
-        crest_factor=cf,
-        mtvv=mv,
-        lift_fraction={i: float(np.mean(fr)) for i, fr in lifts.items()},
-        notes=notes,
-        warnings=warnings,
-    )
+    return rms, stderr
 
 
 def ride(
