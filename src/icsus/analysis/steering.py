@@ -162,21 +162,12 @@ def load_geometry(
     lay = layout or str(table.pop("layout", "parallelogram"))
     table.pop("layout", None)
     mod = _module(lay)
-    known = {**mod.SYMBOLS}
-    if isinstance(overrides, Mapping):
-        pairs = list(overrides.items())
-    else:
-        pairs = []
-        for item in overrides:
-            key, sep, value = str(item).partition("=")
-            if not sep or not key.strip() or not value.strip():
-                raise ParameterError(f"--set {item!r}: expected KEY=VALUE, e.g. 'kp_caster=25 deg'")
-            pairs.append((key.strip(), value.strip()))
+    pairs = _override_pairs(overrides)
     steer_over = {k: v for k, v in pairs if k in _all_steering_names()}
     susp_over = [f"{k}={v}" for k, v in pairs if k not in steer_over]
-    is_file = is_file_spec(params)
     ps = suspension
     if ps is None or susp_over:
+        is_file = is_file_spec(params)
         ps = load_params(
             params if is_file else None,
             builtin=None if is_file else params,
@@ -189,6 +180,45 @@ def load_geometry(
                 f"--set {k}: the steering linkage does not use {k!r} (of the suspension it uses "
                 f"{', '.join(SHARED)}; the rest are [steering] points)"
             )
+    values, sources = _steering_values(mod, table, srcs, steer_over, label)
+    for k in SHARED:
+        values[k] = float(ps[k])
+        sources[k] = getattr(ps, "sources", {}).get(k, "unspecified")
+    limits = travel_limits(ps)
+    for rng, travel in _TRAVEL_OF_RANGE.items():
+        if travel not in limits:
+            raise ParameterError(
+                f"{label}: the steering analysis runs over the front wheel travel; the set gives "
+                f"no {travel} (m from static)"
+            )
+        values[rng] = float(limits[travel])
+        sources[rng] = getattr(ps, "sources", {}).get(travel, "unspecified")
+    if "steer_lock" not in values:
+        values["steer_lock"] = math.radians(STEER_LOCK_DEFAULT_DEG)
+        sources["steer_lock"] = "default: " + STEER_LOCK_SOURCE
+    _check_geometry(mod, values, label, lay)
+    return SteeringGeometry(lay, values, sources)
+
+
+def _override_pairs(overrides: Sequence[str] | Mapping[str, Any]) -> list[tuple[str, Any]]:
+    """The ``(name, value)`` pairs of a mapping or of ``KEY=VALUE`` strings (``--set``)."""
+    if isinstance(overrides, Mapping):
+        return list(overrides.items())
+    pairs = []
+    for item in overrides:
+        key, sep, value = str(item).partition("=")
+        if not sep or not key.strip() or not value.strip():
+            raise ParameterError(f"--set {item!r}: expected KEY=VALUE, e.g. 'kp_caster=25 deg'")
+        pairs.append((key.strip(), value.strip()))
+    return pairs
+
+
+def _steering_values(
+    mod, table: dict[str, Any], srcs: dict[str, str], steer_over: dict[str, Any], label: str
+) -> tuple[dict[str, float], dict[str, str]]:
+    """The SI values and sources of the layout's ``[steering]`` names (the table's, then the
+    overrides'); a name of another layout is skipped, an unknown one refused."""
+    known = {**mod.SYMBOLS}
     values: dict[str, float] = {}
     sources: dict[str, str] = {}
     allowed = set(mod.PARAMETER_NAMES) | set(mod.RANGE_NAMES)
@@ -209,21 +239,11 @@ def load_geometry(
                 f"{label} [steering]: {k} = {math.degrees(values[k]):g} deg must satisfy |value| < 90 deg"
             )
         sources[k] = "set on the command line" if k in steer_over else srcs.get(k, "unspecified")
-    for k in SHARED:
-        values[k] = float(ps[k])
-        sources[k] = getattr(ps, "sources", {}).get(k, "unspecified")
-    limits = travel_limits(ps)
-    for rng, travel in _TRAVEL_OF_RANGE.items():
-        if travel not in limits:
-            raise ParameterError(
-                f"{label}: the steering analysis runs over the front wheel travel; the set gives "
-                f"no {travel} (m from static)"
-            )
-        values[rng] = float(limits[travel])
-        sources[rng] = getattr(ps, "sources", {}).get(travel, "unspecified")
-    if "steer_lock" not in values:
-        values["steer_lock"] = math.radians(STEER_LOCK_DEFAULT_DEG)
-        sources["steer_lock"] = "default: " + STEER_LOCK_SOURCE
+    return values, sources
+
+
+def _check_geometry(mod, values: Mapping[str, float], label: str, lay: str) -> None:
+    """Raise :class:`ParameterError` when the layout's values are incomplete or out of range."""
     missing = [n for n in (*mod.PARAMETER_NAMES, *mod.RANGE_NAMES) if n not in values]
     if missing:
         raise ParameterError(f"{label} [steering]: missing {', '.join(missing)} for layout {lay}")
@@ -237,7 +257,6 @@ def load_geometry(
     for n in ("travel_bump", "travel_droop"):
         if values[n] < 0:
             raise ParameterError(f"{label} [steering]: {n} = {values[n]:g} m must be >= 0")
-    return SteeringGeometry(lay, values, sources)
 
 
 def _all_steering_names() -> set[str]:
@@ -618,49 +637,25 @@ def analyse(
         or one at which a transmission angle falls below :data:`MIN_TRANSMISSION_DEG`.
     """
     lk = Linkage(geom)
-    v = geom.values
-    lock = float(v["steer_lock"] if steer_lock is None else steer_lock)
+    lock = float(geom.values["steer_lock"] if steer_lock is None else steer_lock)
     if not (math.isfinite(lock) and 0 < lock < math.pi / 2):
         raise ParameterError(f"steer_lock {math.degrees(lock):g} deg: must be between 0 and 90 deg")
     if n_phi < 3 or n_travel < 1:
         raise ParameterError("the grid needs n_phi >= 3 and n_travel >= 1")
-    phi_r, phi_l = _handlebar_lock(lk, lock)
-    m = max(1, n_phi // 2)
-    phi = np.r_[np.linspace(phi_r, 0.0, m + 1)[:-1], np.linspace(0.0, phi_l, m + 1)]
-    travel = np.linspace(-v["travel_droop"], v["travel_bump"], n_travel)
-    if not np.any(travel == 0.0):
-        travel = np.sort(np.r_[travel, 0.0])
-    i0, j0 = int(np.flatnonzero(travel == 0.0)[0]), m
+    phi, travel, i0, j0 = _workspace(lk, lock, n_phi, n_travel)
     names = [*dict.fromkeys([*lk.mod.Q_NAMES, *lk.mod.OUTPUT_NAMES, *lk.mod.RATIO_NAMES])]
     grids = {n: np.full((len(travel), len(phi)), np.nan) for n in names}
     grids["mobility"] = np.zeros((len(travel), len(phi)), dtype=int)
     worst = 0.0
     qcol: dict[int, np.ndarray] = {}
-    order_t = [*range(i0, len(travel)), *range(i0 - 1, -1, -1)]
-    for i in order_t:
+    for i in [*range(i0, len(travel)), *range(i0 - 1, -1, -1)]:
         prev_i = i - 1 if i > i0 else i + 1
         if i == i0:
             q_start, r = lk.solve(0.0, 0.0, np.zeros(lk.nq))
         else:  # straight ahead, continued in travel from the neighbouring row
             q_start = _close_travel(lk, qcol[prev_i], travel[prev_i], travel[i])
-        for js in (range(j0, len(phi)), range(j0, -1, -1)):
-            q, phi_prev = q_start, 0.0
-            for j in js:
-                if j == j0:
-                    qn, res = q_start, float(np.max(np.abs(lk.residuals(q_start, 0.0, travel[i]))))
-                else:
-                    qn, res = _close(lk, travel[i], q, phi_prev, phi[j])
-                if qn is None:
-                    _refuse(lk, phi[j], travel[i], q, phi_prev)
-                q, phi_prev = qn, phi[j]
-                worst = max(worst, res)
-                if j == j0:
-                    qcol[i] = qn
-                for k, val in lk.evaluate(qn, phi[j], travel[i]).items():
-                    grids[k][i, j] = val
-                for k, val in zip(lk.mod.Q_NAMES, qn, strict=False):
-                    grids[k][i, j] = val
-                grids["mobility"][i, j] = lk.mobility(qn, phi[j], travel[i])[0]
+        qcol[i] = q_start
+        worst = _sweep_steer(lk, grids, phi, travel, i, j0, q_start, worst)
     _check_transmission(lk, grids, phi, travel, lock)
     static = {k: float(grids[k][i0, j0]) for k in names}
     # the mobility at static, from the static configuration itself (exact symmetry there)
@@ -678,6 +673,52 @@ def analyse(
         mobility_static=int(mob0),
         geometry=geom,
     )
+
+
+def _workspace(
+    lk: Linkage, lock: float, n_phi: int, n_travel: int
+) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """The handlebar angles between the stops (straight ahead among them), the travels (static
+    among them) and the indices of straight ahead and of static."""
+    v = lk.geom.values
+    phi_r, phi_l = _handlebar_lock(lk, lock)
+    m = max(1, n_phi // 2)
+    phi = np.r_[np.linspace(phi_r, 0.0, m + 1)[:-1], np.linspace(0.0, phi_l, m + 1)]
+    travel = np.linspace(-v["travel_droop"], v["travel_bump"], n_travel)
+    if not np.any(travel == 0.0):
+        travel = np.sort(np.r_[travel, 0.0])
+    return phi, travel, int(np.flatnonzero(travel == 0.0)[0]), m
+
+
+def _sweep_steer(
+    lk: Linkage,
+    grids: dict[str, np.ndarray],
+    phi: np.ndarray,
+    travel: np.ndarray,
+    i: int,
+    j0: int,
+    q_start: np.ndarray,
+    worst: float,
+) -> float:
+    """Fill row ``i`` of ``grids`` in place, continued in steer from straight ahead (``q_start``)
+    to each stop; returns ``worst``, raised to the row's largest loop residual."""
+    for js in (range(j0, len(phi)), range(j0, -1, -1)):
+        q, phi_prev = q_start, 0.0
+        for j in js:
+            if j == j0:
+                qn, res = q_start, float(np.max(np.abs(lk.residuals(q_start, 0.0, travel[i]))))
+            else:
+                qn, res = _close(lk, travel[i], q, phi_prev, phi[j])
+            if qn is None:
+                _refuse(lk, phi[j], travel[i], q, phi_prev)
+            q, phi_prev = qn, phi[j]
+            worst = max(worst, res)
+            for k, val in lk.evaluate(qn, phi[j], travel[i]).items():
+                grids[k][i, j] = val
+            for k, val in zip(lk.mod.Q_NAMES, qn, strict=False):
+                grids[k][i, j] = val
+            grids["mobility"][i, j] = lk.mobility(qn, phi[j], travel[i])[0]
+    return worst
 
 
 def _close_travel(lk: Linkage, q: np.ndarray, s_a: float, s_b: float) -> np.ndarray:
