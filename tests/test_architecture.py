@@ -125,14 +125,12 @@ MAX_LINES = 80
 LONG_FUNCTIONS = {
     # grew past 80 lines when the fork, seated-rider and monoshock options met at one merge: to
     # be split (each option's part into its component) by the next change that touches them
-    "src/icsus/analysis/steering.py::optimize_bump_steer": "owned by a parallel change",
     "src/icsus/analysis/distributed.py::definition": "owned by a parallel change (store metadata)",
     "src/icsus/analysis/optimize.py::optimize": "owned by a parallel change (optimizer message)",
     "src/icsus/export/mjcf.py::mjcf_model": "outside this change's modules: split it at the layout change",
     "src/icsus/engine/statics.py::equilibrium": "outside this change's modules: split it at the layout change",
     # merged from the parallel steering and own-bike changes; split them at the layout change
     "src/icsus/cli/steering.py::register": "argparse options of the steering command, one per line",
-    "src/icsus/analysis/steering.py::_solve_bump_steer": "merged from a parallel change (IPOPT problem)",
     "src/icsus/analysis/verdict.py::verdict": "merged from a parallel change (the verdict table)",
     "tests/test_steering.py::_independent": "the independent scipy loop, kept in one piece to read",
     # merged with the bounded suspension (validity warnings and the linearized branch added)

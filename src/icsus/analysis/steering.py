@@ -1033,13 +1033,7 @@ def optimize_bump_steer(
     SimulationError
         IPOPT fails.
     """
-    for name, val in (("box", box), ("ratio_band", ratio_band), ("trail_bound", trail_bound)):
-        if not (math.isfinite(val) and val > 0):
-            raise ParameterError(f"{name} {val!r}: must be a positive number")
-    if not (math.isfinite(caster_bound) and caster_bound > 0):
-        raise ParameterError(f"caster bound {math.degrees(caster_bound)!r} deg: must be positive")
-    if not (math.isfinite(ratio_tol) and 0 < ratio_tol < 1):
-        raise ParameterError(f"ratio_tol {ratio_tol!r}: must be between 0 and 1")
+    _check_optimizer_bounds(box, ratio_band, trail_bound, caster_bound, ratio_tol)
     lk = Linkage(geom)
     names = list(lk.mod.PARAMETER_NAMES)
     free = list(free or FREE_POINTS)
@@ -1047,10 +1041,60 @@ def optimize_bump_steer(
         if n not in names or n in SHARED:
             raise ParameterError(f"--free {n!r}: not a point of layout {geom.layout}")
     start = analyse(geom)
+    _check_start(lk, start, geom.layout, caster_bound, trail_bound)
+    target = float(start.static["steering_ratio"] if ratio_target is None else ratio_target)
+    if not (math.isfinite(target) and target > 0):
+        raise ParameterError(f"--ratio {target!r}: must be a positive number")
+    x0 = np.array([geom.values[n] for n in free])
+    pb = _Problem(
+        free, x0, target, ratio_tol, ratio_band, caster_bound, trail_bound, n_travel, n_phi, tol
+    )
+    sol = _solve_bump_steer(lk, geom, pb, box, start=None)
+    after = analyse(geom.with_values(**sol["design"]))
+    bigger = None
+    if larger_box and any(a["kind"] == "box" for a in sol["active"]):
+        bigger = _larger_box(lk, geom, pb, box * larger_box, sol, after)
+    return _optimum(geom, pb, box, start, after, sol, bigger)
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """The settings of the bump-steer NLP of :func:`optimize_bump_steer`, its box apart."""
+
+    free: list[str]  # the free attachment coordinates
+    x0: np.ndarray  # their start values [m]
+    target: float  # the static steering ratio's target
+    ratio_tol: float
+    ratio_band: float
+    caster_bound: float  # rad
+    trail_bound: float  # m
+    n_travel: int
+    n_phi: int
+    tol: float  # IPOPT's
+
+
+def _check_optimizer_bounds(
+    box: float, ratio_band: float, trail_bound: float, caster_bound: float, ratio_tol: float
+) -> None:
+    """Raise :class:`ParameterError` when a bound of :func:`optimize_bump_steer` is not usable."""
+    for name, val in (("box", box), ("ratio_band", ratio_band), ("trail_bound", trail_bound)):
+        if not (math.isfinite(val) and val > 0):
+            raise ParameterError(f"{name} {val!r}: must be a positive number")
+    if not (math.isfinite(caster_bound) and caster_bound > 0):
+        raise ParameterError(f"caster bound {math.degrees(caster_bound)!r} deg: must be positive")
+    if not (math.isfinite(ratio_tol) and 0 < ratio_tol < 1):
+        raise ParameterError(f"ratio_tol {ratio_tol!r}: must be between 0 and 1")
+
+
+def _check_start(
+    lk: Linkage, start: SteeringResult, layout: str, caster_bound: float, trail_bound: float
+) -> None:
+    """Raise :class:`ParameterError` when the start locks, or when its kingpin rides on the
+    swingarm and the caster or trail bound is below what the arm alone varies."""
     if start.mobility < 2:
         lu = start.lock_up() or {}
         raise ParameterError(
-            f"--optimize: layout {geom.layout} locks (mobility {start.mobility}, Kutzbach-Gruebler "
+            f"--optimize: layout {layout} locks (mobility {start.mobility}, Kutzbach-Gruebler "
             f"{start.gruebler}: rod {lu.get('rod')!r} would have to change length by up to "
             f"{abs(lu.get('rod_length_mismatch_m', 0.0)) * 1e3:.1f} mm); the optimum must steer and "
             "ride: optimize a mobile layout (relay-rod, slider-pair, parallelogram)"
@@ -1058,75 +1102,55 @@ def optimize_bump_steer(
     c0 = start.range_over_travel("caster")
     if lk.mod.CARRIER == "arm" and c0 > caster_bound:
         raise ParameterError(
-            f"caster bound {math.degrees(caster_bound):g} deg: on layout {geom.layout} the kingpin "
+            f"caster bound {math.degrees(caster_bound):g} deg: on layout {layout} the kingpin "
             f"rides on the swingarm, so caster follows the arm by {math.degrees(c0):.1f} deg over "
             "the travel whatever the linkage points; use the parallelogram layout or a larger bound"
         )
     t0 = start.range_over_travel("trail")
     if lk.mod.CARRIER == "arm" and t0 > trail_bound:
         raise ParameterError(
-            f"trail bound {trail_bound * 1e3:g} mm: on layout {geom.layout} the kingpin rides on "
+            f"trail bound {trail_bound * 1e3:g} mm: on layout {layout} the kingpin rides on "
             f"the swingarm, so trail changes by {t0 * 1e3:.0f} mm over the travel with the arm's "
             "caster, which no linkage point changes; use the parallelogram layout or a larger bound"
         )
-    target = float(start.static["steering_ratio"] if ratio_target is None else ratio_target)
-    if not (math.isfinite(target) and target > 0):
-        raise ParameterError(f"--ratio {target!r}: must be a positive number")
-    x0 = np.array([geom.values[n] for n in free])
-    sol = _solve_bump_steer(
-        lk,
-        geom,
-        free,
-        x0,
-        box,
-        target,
-        ratio_tol,
-        ratio_band,
-        caster_bound,
-        trail_bound,
-        n_travel,
-        n_phi,
-        tol,
-        start=None,
-    )
-    design, st_ = sol["design"], sol["stats"]
-    after = analyse(geom.with_values(**design))
-    active = sol["active"]
-    bigger = None
-    if larger_box and any(a["kind"] == "box" for a in active):
-        try:
-            sol2 = _solve_bump_steer(
-                lk,
-                geom,
-                free,
-                x0,
-                box * larger_box,
-                target,
-                ratio_tol,
-                ratio_band,
-                caster_bound,
-                trail_bound,
-                n_travel,
-                n_phi,
-                tol,
-                start=sol,
-            )
-            res2 = analyse(geom.with_values(**sol2["design"]))
-            p2 = res2.bump_steer_peak()[0]
-            p1 = after.bump_steer_peak()[0]
-            bigger = {
-                "box_m": box * larger_box,
-                "design_m": sol2["design"],
-                "bump_steer_peak_deg_per_10mm": _deg10(p2),
-                "gain": (p2 - p1) / p1 if p1 > 0 else 0.0,
-                "ipopt_status": sol2["stats"]["status"],
-            }
-        except IcsusError as err:  # a larger box that does not assemble is a finding too
-            bigger = {"box_m": box * larger_box, "error": str(err)}
+
+
+def _larger_box(
+    lk: Linkage, geom: SteeringGeometry, pb: _Problem, box: float, sol: dict, after: SteeringResult
+) -> dict:
+    """The optimum in the larger ``box``, warm-started from ``sol``: its design, peak and gain
+    over ``after`` (the optimum in the box asked for), or the error that stopped it."""
+    try:
+        sol2 = _solve_bump_steer(lk, geom, pb, box, start=sol)
+        res2 = analyse(geom.with_values(**sol2["design"]))
+        p2 = res2.bump_steer_peak()[0]
+        p1 = after.bump_steer_peak()[0]
+        return {
+            "box_m": box,
+            "design_m": sol2["design"],
+            "bump_steer_peak_deg_per_10mm": _deg10(p2),
+            "gain": (p2 - p1) / p1 if p1 > 0 else 0.0,
+            "ipopt_status": sol2["stats"]["status"],
+        }
+    except IcsusError as err:  # a larger box that does not assemble is a finding too
+        return {"box_m": box, "error": str(err)}
+
+
+def _optimum(
+    geom: SteeringGeometry,
+    pb: _Problem,
+    box: float,
+    start: SteeringResult,
+    after: SteeringResult,
+    sol: dict,
+    bigger: dict | None,
+) -> BumpSteerOptimum:
+    """The optimum's record: the start's and the optimum's figures (``after``), the solve's."""
+    x0, free, st_ = pb.x0, pb.free, sol["stats"]
     rng = after.grids["steering_ratio"]
     return BumpSteerOptimum(
         layout=geom.layout,
-        design=design,
+        design=sol["design"],
         start={n: float(x0[i]) for i, n in enumerate(free)},
         boxes={n: (float(x0[i] - box), float(x0[i] + box)) for i, n in enumerate(free)},
         box=box,
@@ -1134,17 +1158,17 @@ def optimize_bump_steer(
         peak_start_straight=start.bump_steer_peak(straight_ahead=True)[0],
         peak=after.bump_steer_peak()[0],
         peak_straight=after.bump_steer_peak(straight_ahead=True)[0],
-        ratio_target=target,
+        ratio_target=pb.target,
         ratio=after.static["steering_ratio"],
-        ratio_tol=ratio_tol,
-        ratio_band=ratio_band,
+        ratio_tol=pb.ratio_tol,
+        ratio_band=pb.ratio_band,
         ratio_range=(float(np.min(rng)), float(np.max(rng))),
-        caster_bound=caster_bound,
-        trail_bound=trail_bound,
+        caster_bound=pb.caster_bound,
+        trail_bound=pb.trail_bound,
         caster_range=after.range_over_travel("caster"),
         trail_range=after.range_over_travel("trail"),
         mobility=after.mobility,
-        active=active,
+        active=sol["active"],
         larger_box=bigger,
         status=st_["status"],
         success=st_["success"],
@@ -1157,28 +1181,71 @@ def optimize_bump_steer(
 
 
 def _solve_bump_steer(
-    lk,
-    geom,
-    free,
-    x0,
-    box,
-    target,
-    ratio_tol,
-    ratio_band,
-    caster_bound,
-    trail_bound,
-    n_travel,
-    n_phi,
-    tol,
-    start,
+    lk: Linkage, geom: SteeringGeometry, pb: _Problem, box: float, start: dict | None
 ) -> dict:
-    """One IPOPT solve of the bump-steer NLP in a box of +-box about x0 (see optimize_bump_steer)."""
-    names = list(lk.mod.PARAMETER_NAMES)
-    lo, hi = x0 - box, x0 + box
+    """One IPOPT solve of the bump-steer NLP in a box of +-box about x0 (see optimize_bump_steer),
+    warm-started from the closed linkage of ``start``'s design (None: of ``geom``)."""
+    free = pb.free
+    lo, hi = pb.x0 - box, pb.x0 + box
     g0 = geom if start is None else geom.with_values(**start["design"])
-    grid = analyse(g0, n_phi=n_phi, n_travel=n_travel)  # the NLP's samples, closed, as its start
+    grid = analyse(
+        g0, n_phi=pb.n_phi, n_travel=pb.n_travel
+    )  # the NLP's samples, closed, as its start
+    scale = 1.0 / max(grid.bump_steer_peak()[0], 1e-3)
+    w, t, rows = _nlp_variables(lk, free, lo, hi, grid)
+    g, lbg, ubg = _nlp_constraints(lk, geom, pb, grid, t, rows, scale)
+    G = ca.vertcat(*g)
+    w0, lbw, ubw = _nlp_start(lk, free, g0, grid, lo, hi, scale)
+    opts = {
+        "ipopt.tol": pb.tol,
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "ipopt.max_iter": 300,
+        "print_time": False,
+    }
+    solver = ca.nlpsol("bump_steer", "ipopt", {"x": w, "f": t, "g": G}, opts)
+    lbg_a, ubg_a = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
+    sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=lbg_a, ubg=ubg_a)
+    st = solver.stats()
+    status = st.get("return_status", "?")
+    if status in ("Infeasible_Problem_Detected", "Restoration_Failed", "Invalid_Number_Detected"):
+        raise SimulationError(
+            f"IPOPT failed on the bump-steer problem: {status} (the bounds on ratio, caster, "
+            "trail, transmission and box admit no closed linkage; widen one)"
+        )
+    wopt = np.array(sol["x"]).ravel()
+    lam_g = np.array(sol["lam_g"]).ravel()
+    lam_x = np.array(sol["lam_x"]).ravel()
+    from .optimize import kkt_check
+
+    kkt = kkt_check(t, w, G, wopt, lam_g, lam_x, (lbw, ubw), (lbg_a, ubg_a))
+    zopt = np.clip(wopt[: len(free)], 0.0, 1.0)
+    design = {n: float(lo[i] + (hi[i] - lo[i]) * zopt[i]) for i, n in enumerate(free)}
+    # which bounds and constraints hold the optimum (at their bound, with a multiplier)
+    active = _active_box(free, zopt, lo, hi)
+    active += _active_constraints(lk, pb, g, kkt[3], (lbg_a, ubg_a), lam_g)
+    return {
+        "design": design,
+        "active": active,
+        "stats": {
+            "status": status,
+            "success": bool(st.get("success", False)),
+            "iterations": int(st.get("iter_count", -1)),
+            "kkt": kkt[:3],
+            "objective": float(sol["f"]) / scale,
+        },
+    }
+
+
+def _nlp_variables(
+    lk: Linkage, free: list[str], lo: np.ndarray, hi: np.ndarray, grid: SteeringResult
+) -> tuple[ca.MX, ca.MX, dict[str, ca.MX]]:
+    """The NLP's variables ``w`` (the free points scaled to the box, every sample's body angles,
+    the handlebar stops, the epigraph ``t``, the caster's and the trail's minimum and maximum),
+    ``t``, and the samples' outputs by name (rows over the samples, sample n = i * npf + j)."""
+    names = list(lk.mod.PARAMETER_NAMES)
     nt, npf = grid.grids["delta"].shape
-    i0, j0 = grid.i0, grid.j0
+    j0 = grid.j0
     m = j0
     frac = np.r_[np.linspace(1.0, 0.0, m + 1)[:-1], np.linspace(0.0, 1.0, m + 1)]
     right = np.arange(npf) < j0
@@ -1202,9 +1269,35 @@ def _solve_bump_steer(
     )
     S = sample(Q, U, ca.repmat(p, 1, N))
     nq = lk.nq
-    clo, bump, ratio, delta = S[:nq, :], S[nq, :], S[nq + 1, :], S[nq + 2, :]
-    caster, trail, trans = S[nq + 3, :], S[nq + 4, :], S[nq + 5 : nq + 5 + ntr, :]
-    scale = 1.0 / max(grid.bump_steer_peak()[0], 1e-3)
+    rows = {
+        "closure": S[:nq, :],
+        "bump": S[nq, :],
+        "ratio": S[nq + 1, :],
+        "delta": S[nq + 2, :],
+        "caster": S[nq + 3, :],
+        "trail": S[nq + 4, :],
+        "transmission": S[nq + 5 : nq + 5 + ntr, :],
+        "caster_minmax": cm,
+        "trail_minmax": tm,
+    }
+    return ca.vertcat(z, ca.vec(Q), ph, t, cm, tm), t, rows
+
+
+def _nlp_constraints(
+    lk: Linkage,
+    geom: SteeringGeometry,
+    pb: _Problem,
+    grid: SteeringResult,
+    t: ca.MX,
+    rows: dict[str, ca.MX],
+    scale: float,
+) -> tuple[list[ca.MX], list[float], list[float]]:
+    """The NLP's constraints, one part each (the order :func:`_active_constraints` reads), and
+    their lower and upper bounds."""
+    nt, npf = grid.grids["delta"].shape
+    i0, j0 = grid.i0, grid.j0
+    bump, ratio, delta = rows["bump"], rows["ratio"], rows["delta"]
+    cm, tm = rows["caster_minmax"], rows["trail_minmax"]
     straight = [i * npf + j0 for i in range(nt)]
     g, lbg, ubg = [], [], []
 
@@ -1214,29 +1307,42 @@ def _solve_bump_steer(
         lbg.extend([lower] * n)
         ubg.extend([upper] * n)
 
-    add(clo, 0.0, 0.0)
+    add(rows["closure"], 0.0, 0.0)
     add(t - bump * scale, 0.0, ca.inf)
     add(t + bump * scale, 0.0, ca.inf)
-    add(ratio / target - 1.0, -ratio_band, ratio_band)
-    add(ratio[i0 * npf + j0] / target - 1.0, -ratio_tol, ratio_tol)
+    add(ratio / pb.target - 1.0, -pb.ratio_band, pb.ratio_band)
+    add(ratio[i0 * npf + j0] / pb.target - 1.0, -pb.ratio_tol, pb.ratio_tol)
     lock = float(geom.values["steer_lock"])
     add(delta[i0 * npf + 0] + lock, 0.0, 0.0)
     add(delta[i0 * npf + npf - 1] - lock, 0.0, 0.0)
-    cs = ca.horzcat(*[caster[k] for k in straight])
-    ts = ca.horzcat(*[trail[k] for k in straight])
-    add((cs - cm[0]) / caster_bound, 0.0, ca.inf)
-    add((cm[1] - cs) / caster_bound, 0.0, ca.inf)
-    add((cm[1] - cm[0]) / caster_bound, -ca.inf, 1.0)
-    add((ts - tm[0]) / trail_bound, 0.0, ca.inf)
-    add((tm[1] - ts) / trail_bound, 0.0, ca.inf)
-    add((tm[1] - tm[0]) / trail_bound, -ca.inf, 1.0)
+    cs = ca.horzcat(*[rows["caster"][k] for k in straight])
+    ts = ca.horzcat(*[rows["trail"][k] for k in straight])
+    add((cs - cm[0]) / pb.caster_bound, 0.0, ca.inf)
+    add((cm[1] - cs) / pb.caster_bound, 0.0, ca.inf)
+    add((cm[1] - cm[0]) / pb.caster_bound, -ca.inf, 1.0)
+    add((ts - tm[0]) / pb.trail_bound, 0.0, ca.inf)
+    add((tm[1] - ts) / pb.trail_bound, 0.0, ca.inf)
+    add((tm[1] - tm[0]) / pb.trail_bound, -ca.inf, 1.0)
     mu_min = math.radians(MIN_TRANSMISSION_DEG)
-    if ntr:
-        add(trans - mu_min, 0.0, ca.inf)
-    G = ca.vertcat(*g)
-    w = ca.vertcat(z, ca.vec(Q), ph, t, cm, tm)
+    if lk.transmission_names():
+        add(rows["transmission"] - mu_min, 0.0, ca.inf)
+    return g, lbg, ubg
+
+
+def _nlp_start(
+    lk: Linkage,
+    free: list[str],
+    g0: SteeringGeometry,
+    grid: SteeringResult,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    scale: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The NLP's start (``g0``'s design and its closed ``grid``) and the variables' bounds."""
+    nt, npf = grid.grids["delta"].shape
+    j0 = grid.j0
     q_start = np.stack([grid.grids[n] for n in lk.mod.Q_NAMES])  # (nq, nt, npf)
-    q_start = q_start.reshape(nq, N)
+    q_start = q_start.reshape(lk.nq, nt * npf)
     zs = np.clip((np.array([g0.values[n] for n in free]) - lo) / (hi - lo), 0.0, 1.0)
     cst = np.array([grid.grids["caster"][i, j0] for i in range(nt)])
     tst = np.array([grid.grids["trail"][i, j0] for i in range(nt)])
@@ -1274,33 +1380,11 @@ def _solve_bump_steer(
         big,
         big,
     ]
-    opts = {
-        "ipopt.tol": tol,
-        "ipopt.print_level": 0,
-        "ipopt.sb": "yes",
-        "ipopt.max_iter": 300,
-        "print_time": False,
-    }
-    solver = ca.nlpsol("bump_steer", "ipopt", {"x": w, "f": t, "g": G}, opts)
-    lbg_a, ubg_a = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
-    sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=lbg_a, ubg=ubg_a)
-    st = solver.stats()
-    status = st.get("return_status", "?")
-    if status in ("Infeasible_Problem_Detected", "Restoration_Failed", "Invalid_Number_Detected"):
-        raise SimulationError(
-            f"IPOPT failed on the bump-steer problem: {status} (the bounds on ratio, caster, "
-            "trail, transmission and box admit no closed linkage; widen one)"
-        )
-    wopt = np.array(sol["x"]).ravel()
-    lam_g = np.array(sol["lam_g"]).ravel()
-    lam_x = np.array(sol["lam_x"]).ravel()
-    from .optimize import kkt_check
+    return w0, lbw, ubw
 
-    kkt = kkt_check(t, w, G, wopt, lam_g, lam_x, (lbw, ubw), (lbg_a, ubg_a))
-    gv = kkt[3]
-    zopt = np.clip(wopt[: len(free)], 0.0, 1.0)
-    design = {n: float(lo[i] + (hi[i] - lo[i]) * zopt[i]) for i, n in enumerate(free)}
-    # which bounds and constraints hold the optimum (at their bound, with a multiplier)
+
+def _active_box(free: list[str], zopt: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[dict]:
+    """The free points on a bound of their box at the optimum (``zopt``: scaled to the box)."""
     active = []
     for i, n in enumerate(free):
         for side, at in (("lower", zopt[i] < 1e-6), ("upper", zopt[i] > 1 - 1e-6)):
@@ -1313,6 +1397,20 @@ def _solve_bump_steer(
                         "text": f"{n} on its {side} box bound ({(lo if side == 'lower' else hi)[i]:+.4f} m)",
                     }
                 )
+    return active
+
+
+def _active_constraints(
+    lk: Linkage,
+    pb: _Problem,
+    g: list[ca.MX],
+    gv: np.ndarray,
+    bounds: tuple[np.ndarray, np.ndarray],
+    lam_g: np.ndarray,
+) -> list[dict]:
+    """The constraints that hold the optimum: at their bound (``gv``: their values), with a
+    multiplier; ``g`` is :func:`_nlp_constraints`'s parts, in its order."""
+    lbg_a, ubg_a = bounds
     k = 0
     sections = []
     for part in g:
@@ -1327,13 +1425,14 @@ def _solve_bump_steer(
         high = np.isfinite(hi_) & (np.abs(hi_ - v) < tol_rel * np.where(np.isfinite(span), span, 1))
         return (low | high) & (np.abs(lam) > 1e-9)
 
+    active = []
     if np.any(near(3)):
         active.append(
             {
                 "kind": "ratio band",
                 "name": "steering_ratio",
                 "samples": int(np.sum(near(3))),
-                "text": f"the steering-ratio band +-{ratio_band:.0%} (at {int(np.sum(near(3)))} of the samples)",
+                "text": f"the steering-ratio band +-{pb.ratio_band:.0%} (at {int(np.sum(near(3)))} of the samples)",
             }
         )
     if np.any(near(4)):
@@ -1348,7 +1447,7 @@ def _solve_bump_steer(
         active.append({"kind": "caster", "name": "caster", "text": "the caster variation bound"})
     if np.any(near(12)):
         active.append({"kind": "trail", "name": "trail", "text": "the trail variation bound"})
-    if ntr and np.any(near(13)):
+    if lk.transmission_names() and np.any(near(13)):
         active.append(
             {
                 "kind": "transmission",
@@ -1356,14 +1455,4 @@ def _solve_bump_steer(
                 "text": f"the {MIN_TRANSMISSION_DEG:g} deg transmission-angle limit",
             }
         )
-    return {
-        "design": design,
-        "active": active,
-        "stats": {
-            "status": status,
-            "success": bool(st.get("success", False)),
-            "iterations": int(st.get("iter_count", -1)),
-            "kkt": kkt[:3],
-            "objective": float(sol["f"]) / scale,
-        },
-    }
+    return active
