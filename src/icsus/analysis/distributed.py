@@ -133,50 +133,18 @@ def definition(
     ParameterError
         Bad shapes, non-finite values, unknown names or metrics, a base value missing.
     """
-
     names = [str(n) for n in names]
     metrics = [str(m) for m in metrics]
     from ..inputs.metrics import check_metrics
-    from ..params import PARAMETER_SPECS, depends_on, derived_names
     from .sweep import route, variant_parameters
 
     maneuver = batch(maneuver)
     check_metrics(metrics, maneuver)
     check_names(model, maneuver, names, base_params)
-    values = np.asarray(values, dtype=float)
-    if values.ndim != 2 or values.shape[1] != len(names) or values.shape[0] < 1:
-        raise ParameterError(
-            f"values must have shape (n_variants >= 1, {len(names)}), not {values.shape}"
-        )
-    if not np.isfinite(values).all():
-        raise ParameterError("sweep values contain NaN or inf")
-    need = list(model.parameter_names) + list(maneuver.inputs)
-    missing = [n for n in need if n not in base_params]
-    if missing:
-        raise ParameterError(f"base parameters lack {', '.join(missing)}")
-    # every value of the base set (a derived default may need a name the model does not take)
-    # and which of them are derived, so that a worker derives them again per variant
-    base = {n: float(base_params[n]) for n in base_params if n in PARAMETER_SPECS} | {
-        n: float(base_params[n]) for n in need
-    }
-    bad = [n for n, v in base.items() if not math.isfinite(v)]
-    if bad:
-        raise ParameterError(f"base parameter {bad[0]} is not finite ({base[bad[0]]})")
-    if grid is not None:
-        grid = [np.asarray(g, dtype=float).ravel() for g in grid]
-        mesh = np.meshgrid(*grid, indexing="ij")
-        want = np.stack([g.ravel() for g in mesh], axis=1)
-        if (
-            len(grid) != len(names)
-            or want.shape != values.shape
-            or not np.array_equal(want, values)
-        ):
-            raise ParameterError("grid points do not generate the given values (full factorial)")
-    derived = sorted(
-        n for n in derived_names(base_params) if depends_on(n, base_params) & set(names)
-    )
-    # the formulas of the set's derived values among them (a file's [derived] table)
-    formulas = {n: f.text for n, f in getattr(base_params, "formulas", {}).items() if n in derived}
+    values = _checked_values(values, len(names))
+    base = _base_values(model, maneuver, base_params)
+    grid = None if grid is None else _checked_grid(grid, len(names), values)
+    derived, formulas = _derived(base_params, names)
     return SweepDefinition(
         model=model.name,
         kinematics=model.kinematics,
@@ -203,6 +171,58 @@ def definition(
         values_sha256=_values_digest(values),
         scheme=_SCHEME,
     )
+
+
+def _checked_values(values: np.ndarray, n_names: int) -> np.ndarray:
+    """The variants' values as a float array of shape (n_variants >= 1, n_names), all finite."""
+    values = np.asarray(values, dtype=float)
+    if values.ndim != 2 or values.shape[1] != n_names or values.shape[0] < 1:
+        raise ParameterError(
+            f"values must have shape (n_variants >= 1, {n_names}), not {values.shape}"
+        )
+    if not np.isfinite(values).all():
+        raise ParameterError("sweep values contain NaN or inf")
+    return values
+
+
+def _base_values(model: Model, maneuver: Any, base_params: Mapping[str, float]) -> dict[str, float]:
+    """Every value of the base set (a derived default may need a name the model does not take)
+    and the model's parameters and the manoeuvre's inputs, checked present and finite."""
+    from ..params import PARAMETER_SPECS
+
+    need = list(model.parameter_names) + list(maneuver.inputs)
+    missing = [n for n in need if n not in base_params]
+    if missing:
+        raise ParameterError(f"base parameters lack {', '.join(missing)}")
+    base = {n: float(base_params[n]) for n in base_params if n in PARAMETER_SPECS} | {
+        n: float(base_params[n]) for n in need
+    }
+    bad = [n for n, v in base.items() if not math.isfinite(v)]
+    if bad:
+        raise ParameterError(f"base parameter {bad[0]} is not finite ({base[bad[0]]})")
+    return base
+
+
+def _checked_grid(grid: Sequence[np.ndarray], n_names: int, values: np.ndarray) -> list[np.ndarray]:
+    """The per-name grid points, checked to generate ``values`` as their full factorial."""
+    grid = [np.asarray(g, dtype=float).ravel() for g in grid]
+    mesh = np.meshgrid(*grid, indexing="ij")
+    want = np.stack([g.ravel() for g in mesh], axis=1)
+    if len(grid) != n_names or want.shape != values.shape or not np.array_equal(want, values):
+        raise ParameterError("grid points do not generate the given values (full factorial)")
+    return grid
+
+
+def _derived(base_params: Mapping[str, float], names: list[str]) -> tuple[list[str], dict]:
+    """The base set's derived values that depend on a varied name (a worker derives them again
+    per variant), and the formulas among them of a file's ``[derived]`` table."""
+    from ..params import depends_on, derived_names
+
+    derived = sorted(
+        n for n in derived_names(base_params) if depends_on(n, base_params) & set(names)
+    )
+    formulas = {n: f.text for n, f in getattr(base_params, "formulas", {}).items() if n in derived}
+    return derived, formulas
 
 
 # --------------------------------------------------------------------------- worker side
