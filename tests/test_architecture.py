@@ -125,7 +125,6 @@ MAX_LINES = 80
 LONG_FUNCTIONS = {
     # grew past 80 lines when the fork, seated-rider and monoshock options met at one merge: to
     # be split (each option's part into its component) by the next change that touches them
-    "src/icsus/analysis/optimize.py::optimize": "owned by a parallel change (optimizer message)",
     "src/icsus/export/mjcf.py::mjcf_model": "outside this change's modules: split it at the layout change",
     "src/icsus/engine/statics.py::equilibrium": "outside this change's modules: split it at the layout change",
     # merged from the parallel steering and own-bike changes; split them at the layout change

@@ -470,11 +470,8 @@ def optimize(
     pb = _validated(pb)
     w, s, G, glo, ghi, gname, lo, hi, start, dv = _build(pb)
     z0 = (start - lo) / (hi - lo)
-    fG = ca.Function("G", [w], [G])
-    g0 = np.array(fG(np.r_[z0, 0.0])).ravel()
+    s0 = _start_objective(w, G, gname, z0)
     nd = len(pb.design)
-    obj_rows = [i for i, n in enumerate(gname) if "<= s" in n]
-    s0 = float(np.max(-g0[obj_rows])) if obj_rows else 0.0  # at s = 0: g = +-q
     scale = max(abs(s0), 1e-12)
     nlp = {"x": w, "f": s / scale, "g": G}
     opts = {
@@ -500,6 +497,48 @@ def optimize(
     stat, complementarity, infeas, gv = kkt_check(
         s / scale, w, G, wopt, lam_g, lam_x, (lbx, ubx), (glo, ghi)
     )
+    active = _active_set(pb, gname, gv, (glo, ghi), lam_g, wopt, lam_x, (lo, hi))
+    design = {d.name: float(lo[j] + (hi[j] - lo[j]) * wopt[j]) for j, d in enumerate(pb.design)}
+    cols = variants(pb.params, list(design), np.array([list(design.values())]), where="design")
+    p_opt = np.array([float(cols[n][0]) for n in pb.model.parameter_names])
+    return OptimizationResult(
+        design=design,
+        objective=float(wopt[-1]),
+        start_objective=s0,
+        status=status,
+        success=bool(st.get("success", False)),
+        iterations=int(st.get("iter_count", -1)),
+        stationarity=stat,
+        complementarity=complementarity,
+        primal_infeasibility=infeas,
+        active=active,
+        heave_frequency_hz=heave_frequency(pb.model, p_opt),
+    )
+
+
+def _start_objective(w: ca.MX, G: ca.MX, gname: list[str], z0: np.ndarray) -> float:
+    """The objective at the start ``z0``: the largest of the epigraph's rows at ``s = 0``."""
+    fG = ca.Function("G", [w], [G])
+    g0 = np.array(fG(np.r_[z0, 0.0])).ravel()
+    obj_rows = [i for i, n in enumerate(gname) if "<= s" in n]
+    return float(np.max(-g0[obj_rows])) if obj_rows else 0.0  # at s = 0: g = +-q
+
+
+def _active_set(
+    pb: Problem,
+    gname: list[str],
+    gv: np.ndarray,
+    gbounds: tuple[np.ndarray, np.ndarray],
+    lam_g: np.ndarray,
+    wopt: np.ndarray,
+    lam_x: np.ndarray,
+    xbounds: tuple[np.ndarray, np.ndarray],
+) -> list[dict]:
+    """The constraints and design bounds at their bound with a multiplier, the largest first
+    (``gv``: the constraints' values at ``wopt``; ``xbounds``: the design's SI ranges)."""
+    glo, ghi = gbounds
+    lo, hi = xbounds
+    nd = len(pb.design)
     active = []
     near = np.minimum(np.abs(gv - glo), np.abs(ghi - gv)) <= 1e-6
     for i in np.flatnonzero(near & (np.abs(lam_g) > 1e-6)):
@@ -525,22 +564,7 @@ def optimize(
                 }
             )
     active.sort(key=lambda a: -abs(a["multiplier"]))
-    design = {d.name: float(lo[j] + (hi[j] - lo[j]) * wopt[j]) for j, d in enumerate(pb.design)}
-    cols = variants(pb.params, list(design), np.array([list(design.values())]), where="design")
-    p_opt = np.array([float(cols[n][0]) for n in pb.model.parameter_names])
-    return OptimizationResult(
-        design=design,
-        objective=float(wopt[-1]),
-        start_objective=s0,
-        status=status,
-        success=bool(st.get("success", False)),
-        iterations=int(st.get("iter_count", -1)),
-        stationarity=stat,
-        complementarity=complementarity,
-        primal_infeasibility=infeas,
-        active=active,
-        heave_frequency_hz=heave_frequency(pb.model, p_opt),
-    )
+    return active
 
 
 def objective_and_feasibility(
