@@ -129,7 +129,6 @@ LONG_FUNCTIONS = {
     "src/icsus/engine/statics.py::equilibrium": "outside this change's modules: split it at the layout change",
     # merged from the parallel steering and own-bike changes; split them at the layout change
     "src/icsus/cli/steering.py::register": "argparse options of the steering command, one per line",
-    "src/icsus/analysis/verdict.py::verdict": "merged from a parallel change (the verdict table)",
     "tests/test_steering.py::_independent": "the independent scipy loop, kept in one piece to read",
     # merged with the bounded suspension (validity warnings and the linearized branch added)
     "src/icsus/cli/frf.py::run": "merged from a parallel change (validity warnings, branch)",

@@ -488,22 +488,13 @@ def verdict(
         A layout the set cannot build, naming the missing keys; no layouts.
     """
     from ..engine.model import model
-    from ..engine.simulate import simulate
-    from ..inputs.maneuvers import maneuver
     from .checkup import anti_dive, anti_squat
-    from .ride import DEFAULT_BAND, ride
 
     layouts = tuple(dict.fromkeys(layouts))
     if not layouts:
         raise ParameterError("no layouts to compare")
-    where = f"{label}: " if label else ""
     sets = dict(sets or {})
-    missing = {}
-    for n in layouts:
-        missing |= missing_keys(sets.get(n, ps), (n,), kinematics, wheels)
-    if missing:
-        said = "; ".join(f"{n} needs {', '.join(k)}" for n, k in missing.items())
-        raise ParameterError(f"{where}cannot build every layout: {said}")
+    _check_buildable(ps, sets, layouts, kinematics, wheels, label)
     speeds = tuple(float(v) for v in speeds)
     for v in speeds:
         if not (math.isfinite(v) and v > 0):
@@ -515,20 +506,8 @@ def verdict(
     ride_out: dict[str, Any] = {}
     man_out: dict[str, Any] = {}
     for n, m in models.items():
-        ride_out[n] = {}
-        for c in road_classes:
-            ride_out[n][c] = {}
-            for v in speeds:
-                d = ride(m, sets.get(n, ps), c, v, method="spectral", band=DEFAULT_BAND).to_dict()
-                ride_out[n][c][_sk(v)] = {k: d[k] for k in ("rms", "lift_probability", "infinite")}
-        man_out[n] = {}
-        for name in MANEUVERS:
-            res = simulate(m, sets.get(n, ps), maneuver(name), duration=duration)
-            s = res.summary()
-            rec = {k: s[k] for k in ("theta", "y", "R1", "R2", "metrics", "lift_off_s")}
-            rec["final_Dh2"] = float(res["Dh2"][-1])
-            rec["peak_travel"] = float(max(abs(res["Dh1"]).max(), abs(res["Dh2"]).max()))
-            man_out[n][name] = rec
+        ride_out[n] = _ride_figures(m, sets.get(n, ps), road_classes, speeds)
+        man_out[n] = _maneuver_figures(m, sets.get(n, ps), duration)
     out = Verdict(
         label=label,
         layouts=layouts,
@@ -543,6 +522,55 @@ def verdict(
         anti_dive_pct=anti_dive(ps),
     )
     out.rows = _rows(out)
+    return out
+
+
+def _check_buildable(
+    ps: Mapping[str, float],
+    sets: Mapping[str, Mapping[str, float]],
+    layouts: tuple[str, ...],
+    kinematics: str,
+    wheels: str,
+    label: str,
+) -> None:
+    """Raise :class:`ParameterError` naming the keys a layout's set lacks to build its model."""
+    where = f"{label}: " if label else ""
+    missing = {}
+    for n in layouts:
+        missing |= missing_keys(sets.get(n, ps), (n,), kinematics, wheels)
+    if missing:
+        said = "; ".join(f"{n} needs {', '.join(k)}" for n, k in missing.items())
+        raise ParameterError(f"{where}cannot build every layout: {said}")
+
+
+def _ride_figures(
+    m: Any, p: Mapping[str, float], road_classes: tuple[str, ...], speeds: tuple[float, ...]
+) -> dict[str, dict[str, Any]]:
+    """The spectral ride figures of the model ``m`` on set ``p``, by road class and speed."""
+    from .ride import DEFAULT_BAND, ride
+
+    out: dict[str, dict[str, Any]] = {}
+    for c in road_classes:
+        out[c] = {}
+        for v in speeds:
+            d = ride(m, p, c, v, method="spectral", band=DEFAULT_BAND).to_dict()
+            out[c][_sk(v)] = {k: d[k] for k in ("rms", "lift_probability", "infinite")}
+    return out
+
+
+def _maneuver_figures(m: Any, p: Mapping[str, float], duration: float) -> dict[str, Any]:
+    """The summary figures of the model ``m`` on set ``p`` in each manoeuvre, by manoeuvre."""
+    from ..engine.simulate import simulate
+    from ..inputs.maneuvers import maneuver
+
+    out: dict[str, Any] = {}
+    for name in MANEUVERS:
+        res = simulate(m, p, maneuver(name), duration=duration)
+        s = res.summary()
+        rec = {k: s[k] for k in ("theta", "y", "R1", "R2", "metrics", "lift_off_s")}
+        rec["final_Dh2"] = float(res["Dh2"][-1])
+        rec["peak_travel"] = float(max(abs(res["Dh1"]).max(), abs(res["Dh2"]).max()))
+        out[name] = rec
     return out
 
 
