@@ -87,6 +87,19 @@ def equilibrium(
     u0 = input_vector(model, inputs)
     st = dict(zip(model.statics_names, np.array(model.statics(p)).ravel().tolist(), strict=True))
     weight, arm = (float(v[0]) for v in _scales(model, p[:, None]))
+    _check_residuals(model, st, weight, arm, tol)
+    x0, J = _gauss_newton(model, u0, p, tol, inputs)
+    _check_heave_stiffness(model, p, J, x0, arm)
+    out = dict(
+        zip(model.output_names, np.array(model.outputs(x0, u0, p)).ravel().tolist(), strict=True)
+    )
+    return Equilibrium(x0=x0, u0=u0, statics=st, outputs=out)
+
+
+def _check_residuals(
+    model: Model, st: Mapping[str, float], weight: float, arm: float, tol: float
+) -> None:
+    """Raise :class:`EquilibriumError` when the statics leave a residual force or moment."""
     if abs(st.get("residual_force", 0.0)) > tol * weight:
         raise EquilibriumError(
             f"model {model.name!r} has no static equilibrium: residual vertical force "
@@ -97,14 +110,24 @@ def equilibrium(
             f"model {model.name!r} has no pitch-free static equilibrium for this geometry: residual pitching "
             f"moment {st['residual_moment']:.6g} N*m (condition {model.equilibrium_condition} = 0 is violated)"
         )
+
+
+def _gauss_newton(
+    model: Model,
+    u0: np.ndarray,
+    p: np.ndarray,
+    tol: float,
+    inputs: Mapping[str, float] | None,
+) -> tuple[np.ndarray, ca.Function]:
+    """The state where the right-hand side vanishes (from rest, by Gauss-Newton), and the
+    right-hand side's Jacobian function."""
     x = ca.SX.sym("x", model.nx)
     f = ca.Function("f", [x], [model.ode(x, u0, p)])
     J = ca.Function("J", [x], [ca.jacobian(model.ode(x, u0, p), x)])
     x0 = np.zeros(model.nx)
     scale = max(1.0, float(np.abs(np.array(f(x0))).max()))
-    for _ in range(
-        50
-    ):  # Gauss-Newton with least squares: copes with zero-stiffness (rigid-body) modes
+    # Gauss-Newton with least squares: copes with zero-stiffness (rigid-body) modes
+    for _ in range(50):
         r = np.array(f(x0)).ravel()
         if np.abs(r).max() <= tol * scale:
             break
@@ -115,6 +138,13 @@ def equilibrium(
             f"model {model.name!r}: no static equilibrium found under inputs {dict(inputs or {})} "
             f"(residual {np.abs(r).max():.3g}); a constant input may drive a zero-stiffness mode"
         )
+    return x0, J
+
+
+def _check_heave_stiffness(
+    model: Model, p: np.ndarray, J: ca.Function, x0: np.ndarray, arm: float
+) -> None:
+    """Raise :class:`EquilibriumError` when no spring carries the weight (zero heave stiffness)."""
     if "y" in model.state_names and "ydot" in model.state_names:
         # d(yddot)/dy is minus the heave stiffness over m: zero means no spring carries the weight
         # and the "equilibrium" found is any height at all (e.g. the interconnected layout, k = 0)
@@ -130,10 +160,6 @@ def equilibrium(
                 f"model {model.name!r} has no static equilibrium: zero heave stiffness, no spring "
                 f"carries the weight ({springs})"
             )
-    out = dict(
-        zip(model.output_names, np.array(model.outputs(x0, u0, p)).ravel().tolist(), strict=True)
-    )
-    return Equilibrium(x0=x0, u0=u0, statics=st, outputs=out)
 
 
 _HEAVE_TOL = 1e-12
