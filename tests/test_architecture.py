@@ -125,7 +125,6 @@ MAX_LINES = 80
 LONG_FUNCTIONS = {
     # grew past 80 lines when the fork, seated-rider and monoshock options met at one merge: to
     # be split (each option's part into its component) by the next change that touches them
-    "src/icsus/export/mjcf.py::mjcf_model": "outside this change's modules: split it at the layout change",
     # merged from the parallel steering and own-bike changes; split them at the layout change
     "src/icsus/cli/steering.py::register": "argparse options of the steering command, one per line",
     "tests/test_steering.py::_independent": "the independent scipy loop, kept in one piece to read",

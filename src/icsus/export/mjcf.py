@@ -57,6 +57,7 @@ import math
 import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 from xml.sax.saxutils import quoteattr
 
 from ..engine.model import Model
@@ -201,6 +202,44 @@ def mjcf_model(
     ParameterError, EquilibriumError
         Bad parameters, or no static equilibrium.
     """
+    p, v = _export_values(model, params, timestep, integrator)
+    st = equilibrium(model, p).statics
+    preloads = {k: float(st[k]) for k in ("F0", "F10", "F20") if k in st}
+    alpha0 = []
+    arms, patches, connects = [], [], []
+    fork = "k_fork" in v  # a telescopic-fork front (derivation/fork.py): a slide joint
+    for i, side, sgn in ((1, "front", 1.0), (2, "rear", -1.0)):
+        a, arm, patch, connect = _fork(v) if fork and side == "front" else _arm(v, i, side, sgn)
+        alpha0.append(a)
+        arms.append(arm)
+        patches.append(patch)
+        connects.append(connect)
+    layout = model.name
+    xml = _document(
+        layout,
+        v,
+        timestep,
+        integrator,
+        arms=arms,
+        patches=patches,
+        connects=connects,
+        tendons=_tendons(v, preloads, fork),
+        actuators=_actuators(v),
+    )
+    return MjcfModel(
+        xml=xml,
+        layout=layout,
+        joints=FORK_JOINTS if fork else JOINTS,
+        preloads=preloads,
+        static_loads={"R1_static": float(st["R1_static"]), "R2_static": float(st["R2_static"])},
+        alpha0=(alpha0[0], alpha0[1]),
+    )
+
+
+def _export_values(
+    model: Model, params: Mapping[str, float], timestep: float, integrator: str
+) -> tuple[Any, dict[str, float]]:
+    """The parameter vector and the values by name, checked exportable (:func:`mjcf_model`)."""
     if model.kinematics != "exact" or model.wheels != "rigid":
         raise ModelError(
             f"the MJCF export needs an exact rigid-wheel model, not {model.name!r} with "
@@ -224,70 +263,75 @@ def mjcf_model(
             f"blow-off dampers and progressive springs are not exported ({', '.join(bounded)}); "
             "use a set without them (icsus.params.linear_idealization)"
         )
-    st = equilibrium(model, p).statics
-    preloads = {k: float(st[k]) for k in ("F0", "F10", "F20") if k in st}
-    alpha0 = []
-    arms, patches, connects = [], [], []
-    fork = "k_fork" in v  # a telescopic-fork front (derivation/fork.py): a slide joint
-    for i, side, sgn in ((1, "front", 1.0), (2, "rear", -1.0)):
-        if fork and side == "front":
-            e, rho = v["rake"], v["rho1"]
-            alpha0.append(e)  # the fork's: its rake
-            pos = (v["L1"], 0.0, rho - v["H"])  # the reference axle in the chassis frame
-            arms.append(
-                f'      <body name="front_fork" pos="{_vec(*pos)}" gravcomp="1">\n'
-                '        <joint name="front_slide" type="slide" '
-                f'axis="{_vec(-math.sin(e), 0.0, math.cos(e))}"/>\n'
-                f'        <inertial pos="0 0 0" mass="{_f(FORK_MASS)}" '
-                f'diaginertia="{_vec(ARM_INERTIA, ARM_INERTIA, ARM_INERTIA)}"/>\n'
-                f'        <geom name="front_wheel" type="sphere" size="{_f(rho)}" '
-                'pos="0 0 0" mass="0" contype="0" conaffinity="0"/>\n'
-                '        <site name="front_axle" pos="0 0 0"/>\n'
-                "      </body>"
-            )
-            patches.append(
-                f'    <body name="front_patch" pos="{_vec(pos[0], 0.0, 0.0)}">\n'
-                '      <joint name="front_roll" type="slide" axis="1 0 0"/>\n'
-                f'      <inertial pos="0 0 0" mass="{_f(ARM_MASS)}" '
-                f'diaginertia="{_vec(ARM_INERTIA, ARM_INERTIA, ARM_INERTIA)}"/>\n'
-                "    </body>"
-            )
-            connects.append(
-                '    <connect name="front_contact" body1="front_fork" body2="front_patch" '
-                'anchor="0 0 0"/>'
-            )
-            continue
-        xp, zp, l, rho = v[f"xp{i}"], v[f"zp{i}"], v[f"l{i}"], v[f"rho{i}"]
-        s = (v["H"] + zp - rho) / l
-        if not -1.0 < s < 1.0:
-            raise ModelError(f"the {side} swingarm (l{i} = {l:g} m) cannot reach its wheel")
-        a = math.asin(s)
-        alpha0.append(a)
-        axle = (sgn * l * math.cos(a), 0.0, -l * math.sin(a))
-        arms.append(
-            f'      <body name="{side}_arm" pos="{_vec(xp, 0.0, zp)}">\n'
-            f'        <joint name="{side}_pivot" type="hinge" axis="0 1 0"/>\n'
-            f'        <inertial pos="0 0 0" mass="{_f(ARM_MASS)}" '
-            f'diaginertia="{_vec(ARM_INERTIA, ARM_INERTIA, ARM_INERTIA)}"/>\n'
-            f'        <geom name="{side}_wheel" type="sphere" size="{_f(rho)}" '
-            f'pos="{_vec(*axle)}" mass="0" contype="0" conaffinity="0"/>\n'
-            f'        <site name="{side}_axle" pos="{_vec(*axle)}"/>\n'
-            "      </body>"
-        )
-        x_axle = xp + axle[0]
-        patches.append(
-            f'    <body name="{side}_patch" pos="{_vec(x_axle, 0.0, 0.0)}">\n'
-            f'      <joint name="{side}_roll" type="slide" axis="1 0 0"/>\n'
-            f'      <inertial pos="0 0 0" mass="{_f(ARM_MASS)}" '
-            f'diaginertia="{_vec(ARM_INERTIA, ARM_INERTIA, ARM_INERTIA)}"/>\n'
-            "    </body>"
-        )
-        connects.append(
-            f'    <connect name="{side}_contact" body1="{side}_arm" body2="{side}_patch" '
-            f'anchor="{_vec(*axle)}"/>'
-        )
+    return p, v
+
+
+def _fork(v: Mapping[str, float]) -> tuple[float, str, str, str]:
+    """The telescopic fork's reference angle (its rake), its body, its contact patch's body and
+    their contact constraint, as MJCF."""
+    e, rho = v["rake"], v["rho1"]
+    pos = (v["L1"], 0.0, rho - v["H"])  # the reference axle in the chassis frame
+    arm = (
+        f'      <body name="front_fork" pos="{_vec(*pos)}" gravcomp="1">\n'
+        '        <joint name="front_slide" type="slide" '
+        f'axis="{_vec(-math.sin(e), 0.0, math.cos(e))}"/>\n'
+        f'        <inertial pos="0 0 0" mass="{_f(FORK_MASS)}" '
+        f'diaginertia="{_vec(ARM_INERTIA, ARM_INERTIA, ARM_INERTIA)}"/>\n'
+        f'        <geom name="front_wheel" type="sphere" size="{_f(rho)}" '
+        'pos="0 0 0" mass="0" contype="0" conaffinity="0"/>\n'
+        '        <site name="front_axle" pos="0 0 0"/>\n'
+        "      </body>"
+    )
+    patch = (
+        f'    <body name="front_patch" pos="{_vec(pos[0], 0.0, 0.0)}">\n'
+        '      <joint name="front_roll" type="slide" axis="1 0 0"/>\n'
+        f'      <inertial pos="0 0 0" mass="{_f(ARM_MASS)}" '
+        f'diaginertia="{_vec(ARM_INERTIA, ARM_INERTIA, ARM_INERTIA)}"/>\n'
+        "    </body>"
+    )
+    connect = (
+        '    <connect name="front_contact" body1="front_fork" body2="front_patch" anchor="0 0 0"/>'
+    )
+    return e, arm, patch, connect
+
+
+def _arm(v: Mapping[str, float], i: int, side: str, sgn: float) -> tuple[float, str, str, str]:
+    """Swingarm ``i``'s angle at the reference, its body, its contact patch's body and their
+    contact constraint, as MJCF."""
+    xp, zp, l, rho = v[f"xp{i}"], v[f"zp{i}"], v[f"l{i}"], v[f"rho{i}"]
+    s = (v["H"] + zp - rho) / l
+    if not -1.0 < s < 1.0:
+        raise ModelError(f"the {side} swingarm (l{i} = {l:g} m) cannot reach its wheel")
+    a = math.asin(s)
+    axle = (sgn * l * math.cos(a), 0.0, -l * math.sin(a))
+    arm = (
+        f'      <body name="{side}_arm" pos="{_vec(xp, 0.0, zp)}">\n'
+        f'        <joint name="{side}_pivot" type="hinge" axis="0 1 0"/>\n'
+        f'        <inertial pos="0 0 0" mass="{_f(ARM_MASS)}" '
+        f'diaginertia="{_vec(ARM_INERTIA, ARM_INERTIA, ARM_INERTIA)}"/>\n'
+        f'        <geom name="{side}_wheel" type="sphere" size="{_f(rho)}" '
+        f'pos="{_vec(*axle)}" mass="0" contype="0" conaffinity="0"/>\n'
+        f'        <site name="{side}_axle" pos="{_vec(*axle)}"/>\n'
+        "      </body>"
+    )
+    x_axle = xp + axle[0]
+    patch = (
+        f'    <body name="{side}_patch" pos="{_vec(x_axle, 0.0, 0.0)}">\n'
+        f'      <joint name="{side}_roll" type="slide" axis="1 0 0"/>\n'
+        f'      <inertial pos="0 0 0" mass="{_f(ARM_MASS)}" '
+        f'diaginertia="{_vec(ARM_INERTIA, ARM_INERTIA, ARM_INERTIA)}"/>\n'
+        "    </body>"
+    )
+    connect = (
+        f'    <connect name="{side}_contact" body1="{side}_arm" body2="{side}_patch" '
+        f'anchor="{_vec(*axle)}"/>'
+    )
+    return a, arm, patch, connect
+
+
+def _tendons(v: Mapping[str, float], preloads: Mapping[str, float], fork: bool) -> list[str]:
+    """The spring-dampers as MJCF fixed tendons on the arm (or slide) joints, preloaded."""
     tendons = []
-    layout = model.name
     if "k" in v:  # interconnection: compression -d1 q1 + d2 q2
         k, c = v["k"], v["c"]
         f0 = preloads.get("F0", 0.0)
@@ -314,18 +358,38 @@ def mjcf_model(
             f'    <fixed name="{name}" stiffness="{_f(k)}" damping="{_f(c)}" '
             f'springlength="{_f(length)}">{joints}\n    </fixed>'
         )
+    return tendon_xml
+
+
+def _actuators(v: Mapping[str, float]) -> list[str]:
+    """The traction and brake forces as MJCF actuators at the axles, in :data:`ACTUATORS` order."""
     rho1, rho2 = v["rho1"], v["rho2"]
     actuators = {
         "Ft2": ("rear_axle", (1.0, 0.0, 0.0, 0.0, -rho2, 0.0)),
         "Fb1": ("front_axle", (-1.0, 0.0, 0.0, 0.0, rho1, 0.0)),
         "Fb2": ("rear_axle", (-1.0, 0.0, 0.0, 0.0, rho2, 0.0)),
     }
-    act_xml = [
+    return [
         f'    <general name="{n}" site="{site}" refsite="ground_frame" gear="{_vec(*gear)}"/>'
         for n, (site, gear) in ((n, actuators[n]) for n in ACTUATORS)
     ]
+
+
+def _document(
+    layout: str,
+    v: Mapping[str, float],
+    timestep: float,
+    integrator: str,
+    *,
+    arms: list[str],
+    patches: list[str],
+    connects: list[str],
+    tendons: list[str],
+    actuators: list[str],
+) -> str:
+    """The MJCF document of the chassis and its parts."""
     title = quoteattr(f"icsus {layout} (exact kinematics, rigid wheels)")
-    xml = f"""<mujoco model={title}>
+    return f"""<mujoco model={title}>
   <!-- Written by icsus.mjcf from the icsus model and its parameters; see its docstring for the
        modelling choices that must match icsus (bilateral contact below the axle, arms react
        the wheel torque, near-massless arms, springs on the arm angle relative to the chassis). -->
@@ -350,21 +414,13 @@ def mjcf_model(
 {chr(10).join(connects)}
   </equality>
   <tendon>
-{chr(10).join(tendon_xml)}
+{chr(10).join(tendons)}
   </tendon>
   <actuator>
-{chr(10).join(act_xml)}
+{chr(10).join(actuators)}
   </actuator>
 </mujoco>
 """
-    return MjcfModel(
-        xml=xml,
-        layout=layout,
-        joints=FORK_JOINTS if fork else JOINTS,
-        preloads=preloads,
-        static_loads={"R1_static": float(st["R1_static"]), "R2_static": float(st["R2_static"])},
-        alpha0=(alpha0[0], alpha0[1]),
-    )
 
 
 def _warn_on_stderr(message: str) -> None:
