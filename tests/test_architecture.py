@@ -129,8 +129,6 @@ LONG_FUNCTIONS = {
     "src/icsus/cli/steering.py::register": "argparse options of the steering command, one per line",
     "tests/test_steering.py::_independent": "the independent scipy loop, kept in one piece to read",
     # merged with the bounded suspension (validity warnings and the linearized branch added)
-    "src/icsus/cli/frf.py::run": "merged from a parallel change (validity warnings, branch)",
-    "src/icsus/cli/sweep.py::run": "merged from a parallel change (validity warnings)",
 }
 
 

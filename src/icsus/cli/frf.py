@@ -7,6 +7,7 @@ import csv
 import io
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -111,14 +112,7 @@ def _write_csv(path: Path, res: _lin.FRF, args: argparse.Namespace) -> None:
 
 def run(args: argparse.Namespace) -> int:
     out = plan_out(args, "frf.csv", "bode.png")
-    for name in ("fmin", "fmax"):
-        v = getattr(args, name)
-        if not math.isfinite(v) or v <= 0:
-            raise IcsusError(f"--{name} {v} must be a positive, finite frequency in Hz")
-    if args.fmax <= args.fmin:
-        raise IcsusError(f"--fmax {args.fmax} must exceed --fmin {args.fmin}")
-    if args.n < 2 or args.n > 100000:
-        raise IcsusError(f"--n {args.n} must be between 2 and 100000")
+    _check_band(args)
     m, ps = resolve(args)
     inputs = args.inputs or ["road"]
     outputs = args.outputs or ["y", "theta", "R1", "R2"]
@@ -136,22 +130,7 @@ def run(args: argparse.Namespace) -> int:
     res = _lin.frf(ss, ps, inputs, outputs, f, v=args.v)
     if not all(np.all(np.isfinite(res(o, n))) for o in res.outputs for n in res.inputs):
         raise SimulationError("the frequency response is not finite on this band")
-    peaks = []
-    for o in res.outputs:
-        for n in res.inputs:
-            mag = np.abs(res(o, n))
-            k = int(np.argmax(mag))
-            peaks.append(
-                {
-                    "output": o,
-                    "input": n,
-                    "unit": res.units[(o, n)],
-                    "peak": float(mag[k]),
-                    "f_peak_hz": float(f[k]),
-                    "at_fmin": float(mag[0]),
-                    "at_fmax": float(mag[-1]),
-                }
-            )
+    peaks = _peaks(res, f)
     if out is not None:
         from ..plot.linear import bode_plot
 
@@ -177,6 +156,47 @@ def run(args: argparse.Namespace) -> int:
             }
         )
         return 0
+    _print_peaks(m, args, peaks)
+    if args.out:
+        print(f"  wrote {args.out}/frf.csv and bode.png")
+    return 0
+
+
+def _check_band(args: argparse.Namespace) -> None:
+    """Raise :class:`IcsusError` when ``--fmin``, ``--fmax`` or ``--n`` is not usable."""
+    for name in ("fmin", "fmax"):
+        v = getattr(args, name)
+        if not math.isfinite(v) or v <= 0:
+            raise IcsusError(f"--{name} {v} must be a positive, finite frequency in Hz")
+    if args.fmax <= args.fmin:
+        raise IcsusError(f"--fmax {args.fmax} must exceed --fmin {args.fmin}")
+    if args.n < 2 or args.n > 100000:
+        raise IcsusError(f"--n {args.n} must be between 2 and 100000")
+
+
+def _peaks(res: Any, f: np.ndarray) -> list[dict[str, Any]]:
+    """Each output/input pair's peak magnitude and its frequency, and the band edges' magnitudes."""
+    peaks = []
+    for o in res.outputs:
+        for n in res.inputs:
+            mag = np.abs(res(o, n))
+            k = int(np.argmax(mag))
+            peaks.append(
+                {
+                    "output": o,
+                    "input": n,
+                    "unit": res.units[(o, n)],
+                    "peak": float(mag[k]),
+                    "f_peak_hz": float(f[k]),
+                    "at_fmin": float(mag[0]),
+                    "at_fmax": float(mag[-1]),
+                }
+            )
+    return peaks
+
+
+def _print_peaks(m: Any, args: argparse.Namespace, peaks: list[dict[str, Any]]) -> None:
+    """Print the table of the peaks (the text output of ``icsus frf``)."""
     print(
         f"{m.name} ({m.variant}), parameters {args.params}, "
         f"{args.fmin:g}-{args.fmax:g} Hz" + (f", v = {args.v:g} m/s" if args.v else "")
@@ -189,6 +209,3 @@ def run(args: argparse.Namespace) -> int:
             f"  {r['output'] + '/' + r['input']:<16} {r['peak']:>12.5g} {r['f_peak_hz']:>10.4g}  "
             f"{r['at_fmin']:>11.5g} {r['at_fmax']:>11.5g}  {r['unit']}"
         )
-    if args.out:
-        print(f"  wrote {args.out}/frf.csv and bode.png")
-    return 0

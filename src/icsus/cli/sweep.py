@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
 from ..limits import MAX_VARIANTS, check_count
 from . import dask_options
@@ -59,7 +60,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
-    from ..analysis.sweep import METHODS, METRICS, parse_vary, save_dataset, sweep
+    from ..analysis.sweep import METHODS, parse_vary, save_dataset, sweep
     from ..engine.trajectory import check_model, check_names
     from ..errors import ParameterError
     from ..inputs.metrics import check_metrics
@@ -71,11 +72,7 @@ def run(args: argparse.Namespace) -> int:
         )
     varies = [parse_vary(v) for v in args.vary]
     check_metrics(args.metric)
-    total = 1
-    for v in varies:
-        total *= v.n
-        if total > MAX_VARIANTS:
-            break
+    total = _n_variants(varies)
     m, ps, man = load(args)
     check_batch(total, man, "--vary: a sweep")
     if args.chunk_size is not None:
@@ -106,6 +103,24 @@ def run(args: argparse.Namespace) -> int:
         save_dataset(ds, folder / "sweep.nc")
     if args.quiet:
         return 0
+    _report(args, m, ds, out, total)
+    return 0
+
+
+def _n_variants(varies: list) -> int:
+    """The number of variants of the full factorial of ``varies``, counted no further than the
+    first product over :data:`MAX_VARIANTS`."""
+    total = 1
+    for v in varies:
+        total *= v.n
+        if total > MAX_VARIANTS:
+            break
+    return total
+
+
+def _report(args: argparse.Namespace, m: Any, ds: Any, out: Any, total: int) -> None:
+    """Emit the sweep's validity warnings and print its metrics' ranges (or their JSON)."""
+    from ..analysis.sweep import METRICS
     from ..engine import validity
 
     warnings = validity.check_sweep(m, {n: ds[n].values for n in args.metric})
@@ -136,4 +151,3 @@ def run(args: argparse.Namespace) -> int:
         if ds.attrs["n_no_equilibrium"]:
             print(f"{ds.attrs['n_no_equilibrium']} variants have no static equilibrium (NaN)")
         print(f"wrote {out.paths()[0]}")
-    return 0
