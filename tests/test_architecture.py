@@ -122,14 +122,8 @@ SYMBOLIC_AT_RUN_TIME = {
 
 #: Functions over :data:`MAX_LINES` lines, and why (a docstring saying why is the other way).
 MAX_LINES = 80
-LONG_FUNCTIONS = {
-    # grew past 80 lines when the fork, seated-rider and monoshock options met at one merge: to
-    # be split (each option's part into its component) by the next change that touches them
-    # merged from the parallel steering and own-bike changes; split them at the layout change
-    "src/icsus/cli/steering.py::register": "argparse options of the steering command, one per line",
-    "tests/test_steering.py::_independent": "the independent scipy loop, kept in one piece to read",
-    # merged with the bounded suspension (validity warnings and the linearized branch added)
-}
+#: Empty: the long functions left (an argparse table, a test's independent reference) say why.
+LONG_FUNCTIONS: dict[str, str] = {}
 
 
 @dataclass(frozen=True)

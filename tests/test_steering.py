@@ -221,7 +221,12 @@ def _independent(v: dict, layout: str, phi: float, s: float, guess) -> dict:
     """Separately written spatial loop: scipy rotations of the raw [steering] points, the hub
     carrier's pitch from its upper link (parallelogram), the slides of a slider pair, solved by
     least_squares on the rod lengths; then delta, caster, trail and the mirrored rods' mismatch
-    from the solved points. It shares no code with the package's derivation or solver."""
+    from the solved points. It shares no code with the package's derivation or solver.
+
+    Long because it is the independent reference, read top to bottom against the package's
+    geometry: its local motions (``arm``, ``carrier_of``, ``pose``) close over one configuration,
+    and helpers would have to pass that configuration around and scatter the one loop.
+    """
     l1, a0 = v["l1"], v["alpha1"]
     a1 = math.asin(math.sin(a0) - s / l1)
     pivot = np.array([-l1 * math.cos(a0), 0.0, l1 * math.sin(a0)])

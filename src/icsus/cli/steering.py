@@ -23,6 +23,11 @@ OUT_FILES = ("steering.nc", "steering.json", "steering_linkage.png", "steering_d
 
 
 def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``steering`` command and its options to ``sub``.
+
+    Long because it is a table: the command's help text, then its argparse options one entry
+    each; cut in two, one command's options would be read in two places.
+    """
     p = sub.add_parser(
         "steering",
         help="hub-centre steering linkage (thesis §6): ratio, bump steer, trail, caster; --optimize",
