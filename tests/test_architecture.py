@@ -122,37 +122,8 @@ SYMBOLIC_AT_RUN_TIME = {
 
 #: Functions over :data:`MAX_LINES` lines, and why (a docstring saying why is the other way).
 MAX_LINES = 80
-LONG_FUNCTIONS = {
-    # grew past 80 lines when the fork, seated-rider and monoshock options met at one merge: to
-    # be split (each option's part into its component) by the next change that touches them
-    "derivation/assemble.py::assemble": "the fork, rider and monoshock options at one merge",
-    "derivation/generate.py::verification_markdown": "the fork, rider and monoshock sections",
-    "src/icsus/report/ride.py::render": "the seated rider's columns beside the rigid rider's",
-    "src/icsus/params/__init__.py::load_params": "owned by a parallel change",
-    "src/icsus/report/braking.py::render": "owned by a parallel change",
-    "src/icsus/report/traction.py::render": "owned by a parallel change",
-    "src/icsus/analysis/ride.py::ride_time": "owned by a parallel change",
-    "src/icsus/analysis/steering.py::load_geometry": "owned by a parallel change",
-    "src/icsus/analysis/steering.py::optimize_bump_steer": "owned by a parallel change",
-    "src/icsus/analysis/distributed.py::definition": "owned by a parallel change (store metadata)",
-    "src/icsus/analysis/optimize.py::optimize": "owned by a parallel change (optimizer message)",
-    "src/icsus/export/mjcf.py::mjcf_model": "outside this change's modules: split it at the layout change",
-    "src/icsus/engine/statics.py::equilibrium": "outside this change's modules: split it at the layout change",
-    "derivation/exact.py::derive": "owned by a parallel change (derivation components)",
-    "derivation/mechanics.py::derive": "owned by a parallel change (derivation components)",
-    "derivation/verify.py::derived_equations": "owned by a parallel change (derivation components)",
-    # merged from the parallel steering and own-bike changes; split them at the layout change
-    "src/icsus/cli/steering.py::register": "argparse options of the steering command, one per line",
-    "src/icsus/report/steering.py::conclusions": "merged from a parallel change (steering report)",
-    "src/icsus/analysis/steering.py::analyse": "merged from a parallel change (steering mobility)",
-    "src/icsus/analysis/steering.py::_solve_bump_steer": "merged from a parallel change (IPOPT problem)",
-    "src/icsus/analysis/verdict.py::verdict": "merged from a parallel change (the verdict table)",
-    "derivation/steering.py::geometry": "merged from a parallel change (five linkage layouts)",
-    "tests/test_steering.py::_independent": "the independent scipy loop, kept in one piece to read",
-    # merged with the bounded suspension (validity warnings and the linearized branch added)
-    "src/icsus/cli/frf.py::run": "merged from a parallel change (validity warnings, branch)",
-    "src/icsus/cli/sweep.py::run": "merged from a parallel change (validity warnings)",
-}
+#: Empty: the long functions left (an argparse table, a test's independent reference) say why.
+LONG_FUNCTIONS: dict[str, str] = {}
 
 
 @dataclass(frozen=True)

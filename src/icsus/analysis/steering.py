@@ -162,21 +162,12 @@ def load_geometry(
     lay = layout or str(table.pop("layout", "parallelogram"))
     table.pop("layout", None)
     mod = _module(lay)
-    known = {**mod.SYMBOLS}
-    if isinstance(overrides, Mapping):
-        pairs = list(overrides.items())
-    else:
-        pairs = []
-        for item in overrides:
-            key, sep, value = str(item).partition("=")
-            if not sep or not key.strip() or not value.strip():
-                raise ParameterError(f"--set {item!r}: expected KEY=VALUE, e.g. 'kp_caster=25 deg'")
-            pairs.append((key.strip(), value.strip()))
+    pairs = _override_pairs(overrides)
     steer_over = {k: v for k, v in pairs if k in _all_steering_names()}
     susp_over = [f"{k}={v}" for k, v in pairs if k not in steer_over]
-    is_file = is_file_spec(params)
     ps = suspension
     if ps is None or susp_over:
+        is_file = is_file_spec(params)
         ps = load_params(
             params if is_file else None,
             builtin=None if is_file else params,
@@ -189,6 +180,45 @@ def load_geometry(
                 f"--set {k}: the steering linkage does not use {k!r} (of the suspension it uses "
                 f"{', '.join(SHARED)}; the rest are [steering] points)"
             )
+    values, sources = _steering_values(mod, table, srcs, steer_over, label)
+    for k in SHARED:
+        values[k] = float(ps[k])
+        sources[k] = getattr(ps, "sources", {}).get(k, "unspecified")
+    limits = travel_limits(ps)
+    for rng, travel in _TRAVEL_OF_RANGE.items():
+        if travel not in limits:
+            raise ParameterError(
+                f"{label}: the steering analysis runs over the front wheel travel; the set gives "
+                f"no {travel} (m from static)"
+            )
+        values[rng] = float(limits[travel])
+        sources[rng] = getattr(ps, "sources", {}).get(travel, "unspecified")
+    if "steer_lock" not in values:
+        values["steer_lock"] = math.radians(STEER_LOCK_DEFAULT_DEG)
+        sources["steer_lock"] = "default: " + STEER_LOCK_SOURCE
+    _check_geometry(mod, values, label, lay)
+    return SteeringGeometry(lay, values, sources)
+
+
+def _override_pairs(overrides: Sequence[str] | Mapping[str, Any]) -> list[tuple[str, Any]]:
+    """The ``(name, value)`` pairs of a mapping or of ``KEY=VALUE`` strings (``--set``)."""
+    if isinstance(overrides, Mapping):
+        return list(overrides.items())
+    pairs = []
+    for item in overrides:
+        key, sep, value = str(item).partition("=")
+        if not sep or not key.strip() or not value.strip():
+            raise ParameterError(f"--set {item!r}: expected KEY=VALUE, e.g. 'kp_caster=25 deg'")
+        pairs.append((key.strip(), value.strip()))
+    return pairs
+
+
+def _steering_values(
+    mod, table: dict[str, Any], srcs: dict[str, str], steer_over: dict[str, Any], label: str
+) -> tuple[dict[str, float], dict[str, str]]:
+    """The SI values and sources of the layout's ``[steering]`` names (the table's, then the
+    overrides'); a name of another layout is skipped, an unknown one refused."""
+    known = {**mod.SYMBOLS}
     values: dict[str, float] = {}
     sources: dict[str, str] = {}
     allowed = set(mod.PARAMETER_NAMES) | set(mod.RANGE_NAMES)
@@ -209,21 +239,11 @@ def load_geometry(
                 f"{label} [steering]: {k} = {math.degrees(values[k]):g} deg must satisfy |value| < 90 deg"
             )
         sources[k] = "set on the command line" if k in steer_over else srcs.get(k, "unspecified")
-    for k in SHARED:
-        values[k] = float(ps[k])
-        sources[k] = getattr(ps, "sources", {}).get(k, "unspecified")
-    limits = travel_limits(ps)
-    for rng, travel in _TRAVEL_OF_RANGE.items():
-        if travel not in limits:
-            raise ParameterError(
-                f"{label}: the steering analysis runs over the front wheel travel; the set gives "
-                f"no {travel} (m from static)"
-            )
-        values[rng] = float(limits[travel])
-        sources[rng] = getattr(ps, "sources", {}).get(travel, "unspecified")
-    if "steer_lock" not in values:
-        values["steer_lock"] = math.radians(STEER_LOCK_DEFAULT_DEG)
-        sources["steer_lock"] = "default: " + STEER_LOCK_SOURCE
+    return values, sources
+
+
+def _check_geometry(mod, values: Mapping[str, float], label: str, lay: str) -> None:
+    """Raise :class:`ParameterError` when the layout's values are incomplete or out of range."""
     missing = [n for n in (*mod.PARAMETER_NAMES, *mod.RANGE_NAMES) if n not in values]
     if missing:
         raise ParameterError(f"{label} [steering]: missing {', '.join(missing)} for layout {lay}")
@@ -237,7 +257,6 @@ def load_geometry(
     for n in ("travel_bump", "travel_droop"):
         if values[n] < 0:
             raise ParameterError(f"{label} [steering]: {n} = {values[n]:g} m must be >= 0")
-    return SteeringGeometry(lay, values, sources)
 
 
 def _all_steering_names() -> set[str]:
@@ -618,49 +637,25 @@ def analyse(
         or one at which a transmission angle falls below :data:`MIN_TRANSMISSION_DEG`.
     """
     lk = Linkage(geom)
-    v = geom.values
-    lock = float(v["steer_lock"] if steer_lock is None else steer_lock)
+    lock = float(geom.values["steer_lock"] if steer_lock is None else steer_lock)
     if not (math.isfinite(lock) and 0 < lock < math.pi / 2):
         raise ParameterError(f"steer_lock {math.degrees(lock):g} deg: must be between 0 and 90 deg")
     if n_phi < 3 or n_travel < 1:
         raise ParameterError("the grid needs n_phi >= 3 and n_travel >= 1")
-    phi_r, phi_l = _handlebar_lock(lk, lock)
-    m = max(1, n_phi // 2)
-    phi = np.r_[np.linspace(phi_r, 0.0, m + 1)[:-1], np.linspace(0.0, phi_l, m + 1)]
-    travel = np.linspace(-v["travel_droop"], v["travel_bump"], n_travel)
-    if not np.any(travel == 0.0):
-        travel = np.sort(np.r_[travel, 0.0])
-    i0, j0 = int(np.flatnonzero(travel == 0.0)[0]), m
+    phi, travel, i0, j0 = _workspace(lk, lock, n_phi, n_travel)
     names = [*dict.fromkeys([*lk.mod.Q_NAMES, *lk.mod.OUTPUT_NAMES, *lk.mod.RATIO_NAMES])]
     grids = {n: np.full((len(travel), len(phi)), np.nan) for n in names}
     grids["mobility"] = np.zeros((len(travel), len(phi)), dtype=int)
     worst = 0.0
     qcol: dict[int, np.ndarray] = {}
-    order_t = [*range(i0, len(travel)), *range(i0 - 1, -1, -1)]
-    for i in order_t:
+    for i in [*range(i0, len(travel)), *range(i0 - 1, -1, -1)]:
         prev_i = i - 1 if i > i0 else i + 1
         if i == i0:
             q_start, r = lk.solve(0.0, 0.0, np.zeros(lk.nq))
         else:  # straight ahead, continued in travel from the neighbouring row
             q_start = _close_travel(lk, qcol[prev_i], travel[prev_i], travel[i])
-        for js in (range(j0, len(phi)), range(j0, -1, -1)):
-            q, phi_prev = q_start, 0.0
-            for j in js:
-                if j == j0:
-                    qn, res = q_start, float(np.max(np.abs(lk.residuals(q_start, 0.0, travel[i]))))
-                else:
-                    qn, res = _close(lk, travel[i], q, phi_prev, phi[j])
-                if qn is None:
-                    _refuse(lk, phi[j], travel[i], q, phi_prev)
-                q, phi_prev = qn, phi[j]
-                worst = max(worst, res)
-                if j == j0:
-                    qcol[i] = qn
-                for k, val in lk.evaluate(qn, phi[j], travel[i]).items():
-                    grids[k][i, j] = val
-                for k, val in zip(lk.mod.Q_NAMES, qn, strict=False):
-                    grids[k][i, j] = val
-                grids["mobility"][i, j] = lk.mobility(qn, phi[j], travel[i])[0]
+        qcol[i] = q_start
+        worst = _sweep_steer(lk, grids, phi, travel, i, j0, q_start, worst)
     _check_transmission(lk, grids, phi, travel, lock)
     static = {k: float(grids[k][i0, j0]) for k in names}
     # the mobility at static, from the static configuration itself (exact symmetry there)
@@ -678,6 +673,52 @@ def analyse(
         mobility_static=int(mob0),
         geometry=geom,
     )
+
+
+def _workspace(
+    lk: Linkage, lock: float, n_phi: int, n_travel: int
+) -> tuple[np.ndarray, np.ndarray, int, int]:
+    """The handlebar angles between the stops (straight ahead among them), the travels (static
+    among them) and the indices of straight ahead and of static."""
+    v = lk.geom.values
+    phi_r, phi_l = _handlebar_lock(lk, lock)
+    m = max(1, n_phi // 2)
+    phi = np.r_[np.linspace(phi_r, 0.0, m + 1)[:-1], np.linspace(0.0, phi_l, m + 1)]
+    travel = np.linspace(-v["travel_droop"], v["travel_bump"], n_travel)
+    if not np.any(travel == 0.0):
+        travel = np.sort(np.r_[travel, 0.0])
+    return phi, travel, int(np.flatnonzero(travel == 0.0)[0]), m
+
+
+def _sweep_steer(
+    lk: Linkage,
+    grids: dict[str, np.ndarray],
+    phi: np.ndarray,
+    travel: np.ndarray,
+    i: int,
+    j0: int,
+    q_start: np.ndarray,
+    worst: float,
+) -> float:
+    """Fill row ``i`` of ``grids`` in place, continued in steer from straight ahead (``q_start``)
+    to each stop; returns ``worst``, raised to the row's largest loop residual."""
+    for js in (range(j0, len(phi)), range(j0, -1, -1)):
+        q, phi_prev = q_start, 0.0
+        for j in js:
+            if j == j0:
+                qn, res = q_start, float(np.max(np.abs(lk.residuals(q_start, 0.0, travel[i]))))
+            else:
+                qn, res = _close(lk, travel[i], q, phi_prev, phi[j])
+            if qn is None:
+                _refuse(lk, phi[j], travel[i], q, phi_prev)
+            q, phi_prev = qn, phi[j]
+            worst = max(worst, res)
+            for k, val in lk.evaluate(qn, phi[j], travel[i]).items():
+                grids[k][i, j] = val
+            for k, val in zip(lk.mod.Q_NAMES, qn, strict=False):
+                grids[k][i, j] = val
+            grids["mobility"][i, j] = lk.mobility(qn, phi[j], travel[i])[0]
+    return worst
 
 
 def _close_travel(lk: Linkage, q: np.ndarray, s_a: float, s_b: float) -> np.ndarray:
@@ -992,13 +1033,7 @@ def optimize_bump_steer(
     SimulationError
         IPOPT fails.
     """
-    for name, val in (("box", box), ("ratio_band", ratio_band), ("trail_bound", trail_bound)):
-        if not (math.isfinite(val) and val > 0):
-            raise ParameterError(f"{name} {val!r}: must be a positive number")
-    if not (math.isfinite(caster_bound) and caster_bound > 0):
-        raise ParameterError(f"caster bound {math.degrees(caster_bound)!r} deg: must be positive")
-    if not (math.isfinite(ratio_tol) and 0 < ratio_tol < 1):
-        raise ParameterError(f"ratio_tol {ratio_tol!r}: must be between 0 and 1")
+    _check_optimizer_bounds(box, ratio_band, trail_bound, caster_bound, ratio_tol)
     lk = Linkage(geom)
     names = list(lk.mod.PARAMETER_NAMES)
     free = list(free or FREE_POINTS)
@@ -1006,10 +1041,60 @@ def optimize_bump_steer(
         if n not in names or n in SHARED:
             raise ParameterError(f"--free {n!r}: not a point of layout {geom.layout}")
     start = analyse(geom)
+    _check_start(lk, start, geom.layout, caster_bound, trail_bound)
+    target = float(start.static["steering_ratio"] if ratio_target is None else ratio_target)
+    if not (math.isfinite(target) and target > 0):
+        raise ParameterError(f"--ratio {target!r}: must be a positive number")
+    x0 = np.array([geom.values[n] for n in free])
+    pb = _Problem(
+        free, x0, target, ratio_tol, ratio_band, caster_bound, trail_bound, n_travel, n_phi, tol
+    )
+    sol = _solve_bump_steer(lk, geom, pb, box, start=None)
+    after = analyse(geom.with_values(**sol["design"]))
+    bigger = None
+    if larger_box and any(a["kind"] == "box" for a in sol["active"]):
+        bigger = _larger_box(lk, geom, pb, box * larger_box, sol, after)
+    return _optimum(geom, pb, box, start, after, sol, bigger)
+
+
+@dataclass(frozen=True)
+class _Problem:
+    """The settings of the bump-steer NLP of :func:`optimize_bump_steer`, its box apart."""
+
+    free: list[str]  # the free attachment coordinates
+    x0: np.ndarray  # their start values [m]
+    target: float  # the static steering ratio's target
+    ratio_tol: float
+    ratio_band: float
+    caster_bound: float  # rad
+    trail_bound: float  # m
+    n_travel: int
+    n_phi: int
+    tol: float  # IPOPT's
+
+
+def _check_optimizer_bounds(
+    box: float, ratio_band: float, trail_bound: float, caster_bound: float, ratio_tol: float
+) -> None:
+    """Raise :class:`ParameterError` when a bound of :func:`optimize_bump_steer` is not usable."""
+    for name, val in (("box", box), ("ratio_band", ratio_band), ("trail_bound", trail_bound)):
+        if not (math.isfinite(val) and val > 0):
+            raise ParameterError(f"{name} {val!r}: must be a positive number")
+    if not (math.isfinite(caster_bound) and caster_bound > 0):
+        raise ParameterError(f"caster bound {math.degrees(caster_bound)!r} deg: must be positive")
+    if not (math.isfinite(ratio_tol) and 0 < ratio_tol < 1):
+        raise ParameterError(f"ratio_tol {ratio_tol!r}: must be between 0 and 1")
+
+
+def _check_start(
+    lk: Linkage, start: SteeringResult, layout: str, caster_bound: float, trail_bound: float
+) -> None:
+    """Raise :class:`ParameterError` when the start locks, or when its kingpin rides on the
+    swingarm and the caster or trail bound is below what the arm alone varies."""
     if start.mobility < 2:
         lu = start.lock_up() or {}
         raise ParameterError(
-            f"--optimize: layout {geom.layout} locks (mobility {start.mobility}, Kutzbach-Gruebler "
+            f"--optimize: layout {layout} locks (mobility {start.mobility}, Kutzbach-Gruebler "
             f"{start.gruebler}: rod {lu.get('rod')!r} would have to change length by up to "
             f"{abs(lu.get('rod_length_mismatch_m', 0.0)) * 1e3:.1f} mm); the optimum must steer and "
             "ride: optimize a mobile layout (relay-rod, slider-pair, parallelogram)"
@@ -1017,75 +1102,55 @@ def optimize_bump_steer(
     c0 = start.range_over_travel("caster")
     if lk.mod.CARRIER == "arm" and c0 > caster_bound:
         raise ParameterError(
-            f"caster bound {math.degrees(caster_bound):g} deg: on layout {geom.layout} the kingpin "
+            f"caster bound {math.degrees(caster_bound):g} deg: on layout {layout} the kingpin "
             f"rides on the swingarm, so caster follows the arm by {math.degrees(c0):.1f} deg over "
             "the travel whatever the linkage points; use the parallelogram layout or a larger bound"
         )
     t0 = start.range_over_travel("trail")
     if lk.mod.CARRIER == "arm" and t0 > trail_bound:
         raise ParameterError(
-            f"trail bound {trail_bound * 1e3:g} mm: on layout {geom.layout} the kingpin rides on "
+            f"trail bound {trail_bound * 1e3:g} mm: on layout {layout} the kingpin rides on "
             f"the swingarm, so trail changes by {t0 * 1e3:.0f} mm over the travel with the arm's "
             "caster, which no linkage point changes; use the parallelogram layout or a larger bound"
         )
-    target = float(start.static["steering_ratio"] if ratio_target is None else ratio_target)
-    if not (math.isfinite(target) and target > 0):
-        raise ParameterError(f"--ratio {target!r}: must be a positive number")
-    x0 = np.array([geom.values[n] for n in free])
-    sol = _solve_bump_steer(
-        lk,
-        geom,
-        free,
-        x0,
-        box,
-        target,
-        ratio_tol,
-        ratio_band,
-        caster_bound,
-        trail_bound,
-        n_travel,
-        n_phi,
-        tol,
-        start=None,
-    )
-    design, st_ = sol["design"], sol["stats"]
-    after = analyse(geom.with_values(**design))
-    active = sol["active"]
-    bigger = None
-    if larger_box and any(a["kind"] == "box" for a in active):
-        try:
-            sol2 = _solve_bump_steer(
-                lk,
-                geom,
-                free,
-                x0,
-                box * larger_box,
-                target,
-                ratio_tol,
-                ratio_band,
-                caster_bound,
-                trail_bound,
-                n_travel,
-                n_phi,
-                tol,
-                start=sol,
-            )
-            res2 = analyse(geom.with_values(**sol2["design"]))
-            p2 = res2.bump_steer_peak()[0]
-            p1 = after.bump_steer_peak()[0]
-            bigger = {
-                "box_m": box * larger_box,
-                "design_m": sol2["design"],
-                "bump_steer_peak_deg_per_10mm": _deg10(p2),
-                "gain": (p2 - p1) / p1 if p1 > 0 else 0.0,
-                "ipopt_status": sol2["stats"]["status"],
-            }
-        except IcsusError as err:  # a larger box that does not assemble is a finding too
-            bigger = {"box_m": box * larger_box, "error": str(err)}
+
+
+def _larger_box(
+    lk: Linkage, geom: SteeringGeometry, pb: _Problem, box: float, sol: dict, after: SteeringResult
+) -> dict:
+    """The optimum in the larger ``box``, warm-started from ``sol``: its design, peak and gain
+    over ``after`` (the optimum in the box asked for), or the error that stopped it."""
+    try:
+        sol2 = _solve_bump_steer(lk, geom, pb, box, start=sol)
+        res2 = analyse(geom.with_values(**sol2["design"]))
+        p2 = res2.bump_steer_peak()[0]
+        p1 = after.bump_steer_peak()[0]
+        return {
+            "box_m": box,
+            "design_m": sol2["design"],
+            "bump_steer_peak_deg_per_10mm": _deg10(p2),
+            "gain": (p2 - p1) / p1 if p1 > 0 else 0.0,
+            "ipopt_status": sol2["stats"]["status"],
+        }
+    except IcsusError as err:  # a larger box that does not assemble is a finding too
+        return {"box_m": box, "error": str(err)}
+
+
+def _optimum(
+    geom: SteeringGeometry,
+    pb: _Problem,
+    box: float,
+    start: SteeringResult,
+    after: SteeringResult,
+    sol: dict,
+    bigger: dict | None,
+) -> BumpSteerOptimum:
+    """The optimum's record: the start's and the optimum's figures (``after``), the solve's."""
+    x0, free, st_ = pb.x0, pb.free, sol["stats"]
     rng = after.grids["steering_ratio"]
     return BumpSteerOptimum(
         layout=geom.layout,
-        design=design,
+        design=sol["design"],
         start={n: float(x0[i]) for i, n in enumerate(free)},
         boxes={n: (float(x0[i] - box), float(x0[i] + box)) for i, n in enumerate(free)},
         box=box,
@@ -1093,17 +1158,17 @@ def optimize_bump_steer(
         peak_start_straight=start.bump_steer_peak(straight_ahead=True)[0],
         peak=after.bump_steer_peak()[0],
         peak_straight=after.bump_steer_peak(straight_ahead=True)[0],
-        ratio_target=target,
+        ratio_target=pb.target,
         ratio=after.static["steering_ratio"],
-        ratio_tol=ratio_tol,
-        ratio_band=ratio_band,
+        ratio_tol=pb.ratio_tol,
+        ratio_band=pb.ratio_band,
         ratio_range=(float(np.min(rng)), float(np.max(rng))),
-        caster_bound=caster_bound,
-        trail_bound=trail_bound,
+        caster_bound=pb.caster_bound,
+        trail_bound=pb.trail_bound,
         caster_range=after.range_over_travel("caster"),
         trail_range=after.range_over_travel("trail"),
         mobility=after.mobility,
-        active=active,
+        active=sol["active"],
         larger_box=bigger,
         status=st_["status"],
         success=st_["success"],
@@ -1116,28 +1181,71 @@ def optimize_bump_steer(
 
 
 def _solve_bump_steer(
-    lk,
-    geom,
-    free,
-    x0,
-    box,
-    target,
-    ratio_tol,
-    ratio_band,
-    caster_bound,
-    trail_bound,
-    n_travel,
-    n_phi,
-    tol,
-    start,
+    lk: Linkage, geom: SteeringGeometry, pb: _Problem, box: float, start: dict | None
 ) -> dict:
-    """One IPOPT solve of the bump-steer NLP in a box of +-box about x0 (see optimize_bump_steer)."""
-    names = list(lk.mod.PARAMETER_NAMES)
-    lo, hi = x0 - box, x0 + box
+    """One IPOPT solve of the bump-steer NLP in a box of +-box about x0 (see optimize_bump_steer),
+    warm-started from the closed linkage of ``start``'s design (None: of ``geom``)."""
+    free = pb.free
+    lo, hi = pb.x0 - box, pb.x0 + box
     g0 = geom if start is None else geom.with_values(**start["design"])
-    grid = analyse(g0, n_phi=n_phi, n_travel=n_travel)  # the NLP's samples, closed, as its start
+    grid = analyse(
+        g0, n_phi=pb.n_phi, n_travel=pb.n_travel
+    )  # the NLP's samples, closed, as its start
+    scale = 1.0 / max(grid.bump_steer_peak()[0], 1e-3)
+    w, t, rows = _nlp_variables(lk, free, lo, hi, grid)
+    g, lbg, ubg = _nlp_constraints(lk, geom, pb, grid, t, rows, scale)
+    G = ca.vertcat(*g)
+    w0, lbw, ubw = _nlp_start(lk, free, g0, grid, lo, hi, scale)
+    opts = {
+        "ipopt.tol": pb.tol,
+        "ipopt.print_level": 0,
+        "ipopt.sb": "yes",
+        "ipopt.max_iter": 300,
+        "print_time": False,
+    }
+    solver = ca.nlpsol("bump_steer", "ipopt", {"x": w, "f": t, "g": G}, opts)
+    lbg_a, ubg_a = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
+    sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=lbg_a, ubg=ubg_a)
+    st = solver.stats()
+    status = st.get("return_status", "?")
+    if status in ("Infeasible_Problem_Detected", "Restoration_Failed", "Invalid_Number_Detected"):
+        raise SimulationError(
+            f"IPOPT failed on the bump-steer problem: {status} (the bounds on ratio, caster, "
+            "trail, transmission and box admit no closed linkage; widen one)"
+        )
+    wopt = np.array(sol["x"]).ravel()
+    lam_g = np.array(sol["lam_g"]).ravel()
+    lam_x = np.array(sol["lam_x"]).ravel()
+    from .optimize import kkt_check
+
+    kkt = kkt_check(t, w, G, wopt, lam_g, lam_x, (lbw, ubw), (lbg_a, ubg_a))
+    zopt = np.clip(wopt[: len(free)], 0.0, 1.0)
+    design = {n: float(lo[i] + (hi[i] - lo[i]) * zopt[i]) for i, n in enumerate(free)}
+    # which bounds and constraints hold the optimum (at their bound, with a multiplier)
+    active = _active_box(free, zopt, lo, hi)
+    active += _active_constraints(lk, pb, g, kkt[3], (lbg_a, ubg_a), lam_g)
+    return {
+        "design": design,
+        "active": active,
+        "stats": {
+            "status": status,
+            "success": bool(st.get("success", False)),
+            "iterations": int(st.get("iter_count", -1)),
+            "kkt": kkt[:3],
+            "objective": float(sol["f"]) / scale,
+        },
+    }
+
+
+def _nlp_variables(
+    lk: Linkage, free: list[str], lo: np.ndarray, hi: np.ndarray, grid: SteeringResult
+) -> tuple[ca.MX, ca.MX, dict[str, ca.MX]]:
+    """The NLP's variables ``w`` (the free points scaled to the box, every sample's body angles,
+    the handlebar stops, the epigraph ``t``, the caster's and the trail's minimum and maximum),
+    ``t``, and the samples' outputs by name (rows over the samples, sample n = i * npf + j)."""
+    names = list(lk.mod.PARAMETER_NAMES)
     nt, npf = grid.grids["delta"].shape
-    i0, j0 = grid.i0, grid.j0
+    j0 = grid.j0
     m = j0
     frac = np.r_[np.linspace(1.0, 0.0, m + 1)[:-1], np.linspace(0.0, 1.0, m + 1)]
     right = np.arange(npf) < j0
@@ -1161,9 +1269,35 @@ def _solve_bump_steer(
     )
     S = sample(Q, U, ca.repmat(p, 1, N))
     nq = lk.nq
-    clo, bump, ratio, delta = S[:nq, :], S[nq, :], S[nq + 1, :], S[nq + 2, :]
-    caster, trail, trans = S[nq + 3, :], S[nq + 4, :], S[nq + 5 : nq + 5 + ntr, :]
-    scale = 1.0 / max(grid.bump_steer_peak()[0], 1e-3)
+    rows = {
+        "closure": S[:nq, :],
+        "bump": S[nq, :],
+        "ratio": S[nq + 1, :],
+        "delta": S[nq + 2, :],
+        "caster": S[nq + 3, :],
+        "trail": S[nq + 4, :],
+        "transmission": S[nq + 5 : nq + 5 + ntr, :],
+        "caster_minmax": cm,
+        "trail_minmax": tm,
+    }
+    return ca.vertcat(z, ca.vec(Q), ph, t, cm, tm), t, rows
+
+
+def _nlp_constraints(
+    lk: Linkage,
+    geom: SteeringGeometry,
+    pb: _Problem,
+    grid: SteeringResult,
+    t: ca.MX,
+    rows: dict[str, ca.MX],
+    scale: float,
+) -> tuple[list[ca.MX], list[float], list[float]]:
+    """The NLP's constraints, one part each (the order :func:`_active_constraints` reads), and
+    their lower and upper bounds."""
+    nt, npf = grid.grids["delta"].shape
+    i0, j0 = grid.i0, grid.j0
+    bump, ratio, delta = rows["bump"], rows["ratio"], rows["delta"]
+    cm, tm = rows["caster_minmax"], rows["trail_minmax"]
     straight = [i * npf + j0 for i in range(nt)]
     g, lbg, ubg = [], [], []
 
@@ -1173,29 +1307,42 @@ def _solve_bump_steer(
         lbg.extend([lower] * n)
         ubg.extend([upper] * n)
 
-    add(clo, 0.0, 0.0)
+    add(rows["closure"], 0.0, 0.0)
     add(t - bump * scale, 0.0, ca.inf)
     add(t + bump * scale, 0.0, ca.inf)
-    add(ratio / target - 1.0, -ratio_band, ratio_band)
-    add(ratio[i0 * npf + j0] / target - 1.0, -ratio_tol, ratio_tol)
+    add(ratio / pb.target - 1.0, -pb.ratio_band, pb.ratio_band)
+    add(ratio[i0 * npf + j0] / pb.target - 1.0, -pb.ratio_tol, pb.ratio_tol)
     lock = float(geom.values["steer_lock"])
     add(delta[i0 * npf + 0] + lock, 0.0, 0.0)
     add(delta[i0 * npf + npf - 1] - lock, 0.0, 0.0)
-    cs = ca.horzcat(*[caster[k] for k in straight])
-    ts = ca.horzcat(*[trail[k] for k in straight])
-    add((cs - cm[0]) / caster_bound, 0.0, ca.inf)
-    add((cm[1] - cs) / caster_bound, 0.0, ca.inf)
-    add((cm[1] - cm[0]) / caster_bound, -ca.inf, 1.0)
-    add((ts - tm[0]) / trail_bound, 0.0, ca.inf)
-    add((tm[1] - ts) / trail_bound, 0.0, ca.inf)
-    add((tm[1] - tm[0]) / trail_bound, -ca.inf, 1.0)
+    cs = ca.horzcat(*[rows["caster"][k] for k in straight])
+    ts = ca.horzcat(*[rows["trail"][k] for k in straight])
+    add((cs - cm[0]) / pb.caster_bound, 0.0, ca.inf)
+    add((cm[1] - cs) / pb.caster_bound, 0.0, ca.inf)
+    add((cm[1] - cm[0]) / pb.caster_bound, -ca.inf, 1.0)
+    add((ts - tm[0]) / pb.trail_bound, 0.0, ca.inf)
+    add((tm[1] - ts) / pb.trail_bound, 0.0, ca.inf)
+    add((tm[1] - tm[0]) / pb.trail_bound, -ca.inf, 1.0)
     mu_min = math.radians(MIN_TRANSMISSION_DEG)
-    if ntr:
-        add(trans - mu_min, 0.0, ca.inf)
-    G = ca.vertcat(*g)
-    w = ca.vertcat(z, ca.vec(Q), ph, t, cm, tm)
+    if lk.transmission_names():
+        add(rows["transmission"] - mu_min, 0.0, ca.inf)
+    return g, lbg, ubg
+
+
+def _nlp_start(
+    lk: Linkage,
+    free: list[str],
+    g0: SteeringGeometry,
+    grid: SteeringResult,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    scale: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The NLP's start (``g0``'s design and its closed ``grid``) and the variables' bounds."""
+    nt, npf = grid.grids["delta"].shape
+    j0 = grid.j0
     q_start = np.stack([grid.grids[n] for n in lk.mod.Q_NAMES])  # (nq, nt, npf)
-    q_start = q_start.reshape(nq, N)
+    q_start = q_start.reshape(lk.nq, nt * npf)
     zs = np.clip((np.array([g0.values[n] for n in free]) - lo) / (hi - lo), 0.0, 1.0)
     cst = np.array([grid.grids["caster"][i, j0] for i in range(nt)])
     tst = np.array([grid.grids["trail"][i, j0] for i in range(nt)])
@@ -1233,33 +1380,11 @@ def _solve_bump_steer(
         big,
         big,
     ]
-    opts = {
-        "ipopt.tol": tol,
-        "ipopt.print_level": 0,
-        "ipopt.sb": "yes",
-        "ipopt.max_iter": 300,
-        "print_time": False,
-    }
-    solver = ca.nlpsol("bump_steer", "ipopt", {"x": w, "f": t, "g": G}, opts)
-    lbg_a, ubg_a = np.array(lbg, dtype=float), np.array(ubg, dtype=float)
-    sol = solver(x0=w0, lbx=lbw, ubx=ubw, lbg=lbg_a, ubg=ubg_a)
-    st = solver.stats()
-    status = st.get("return_status", "?")
-    if status in ("Infeasible_Problem_Detected", "Restoration_Failed", "Invalid_Number_Detected"):
-        raise SimulationError(
-            f"IPOPT failed on the bump-steer problem: {status} (the bounds on ratio, caster, "
-            "trail, transmission and box admit no closed linkage; widen one)"
-        )
-    wopt = np.array(sol["x"]).ravel()
-    lam_g = np.array(sol["lam_g"]).ravel()
-    lam_x = np.array(sol["lam_x"]).ravel()
-    from .optimize import kkt_check
+    return w0, lbw, ubw
 
-    kkt = kkt_check(t, w, G, wopt, lam_g, lam_x, (lbw, ubw), (lbg_a, ubg_a))
-    gv = kkt[3]
-    zopt = np.clip(wopt[: len(free)], 0.0, 1.0)
-    design = {n: float(lo[i] + (hi[i] - lo[i]) * zopt[i]) for i, n in enumerate(free)}
-    # which bounds and constraints hold the optimum (at their bound, with a multiplier)
+
+def _active_box(free: list[str], zopt: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[dict]:
+    """The free points on a bound of their box at the optimum (``zopt``: scaled to the box)."""
     active = []
     for i, n in enumerate(free):
         for side, at in (("lower", zopt[i] < 1e-6), ("upper", zopt[i] > 1 - 1e-6)):
@@ -1272,6 +1397,20 @@ def _solve_bump_steer(
                         "text": f"{n} on its {side} box bound ({(lo if side == 'lower' else hi)[i]:+.4f} m)",
                     }
                 )
+    return active
+
+
+def _active_constraints(
+    lk: Linkage,
+    pb: _Problem,
+    g: list[ca.MX],
+    gv: np.ndarray,
+    bounds: tuple[np.ndarray, np.ndarray],
+    lam_g: np.ndarray,
+) -> list[dict]:
+    """The constraints that hold the optimum: at their bound (``gv``: their values), with a
+    multiplier; ``g`` is :func:`_nlp_constraints`'s parts, in its order."""
+    lbg_a, ubg_a = bounds
     k = 0
     sections = []
     for part in g:
@@ -1286,13 +1425,14 @@ def _solve_bump_steer(
         high = np.isfinite(hi_) & (np.abs(hi_ - v) < tol_rel * np.where(np.isfinite(span), span, 1))
         return (low | high) & (np.abs(lam) > 1e-9)
 
+    active = []
     if np.any(near(3)):
         active.append(
             {
                 "kind": "ratio band",
                 "name": "steering_ratio",
                 "samples": int(np.sum(near(3))),
-                "text": f"the steering-ratio band +-{ratio_band:.0%} (at {int(np.sum(near(3)))} of the samples)",
+                "text": f"the steering-ratio band +-{pb.ratio_band:.0%} (at {int(np.sum(near(3)))} of the samples)",
             }
         )
     if np.any(near(4)):
@@ -1307,7 +1447,7 @@ def _solve_bump_steer(
         active.append({"kind": "caster", "name": "caster", "text": "the caster variation bound"})
     if np.any(near(12)):
         active.append({"kind": "trail", "name": "trail", "text": "the trail variation bound"})
-    if ntr and np.any(near(13)):
+    if lk.transmission_names() and np.any(near(13)):
         active.append(
             {
                 "kind": "transmission",
@@ -1315,14 +1455,4 @@ def _solve_bump_steer(
                 "text": f"the {MIN_TRANSMISSION_DEG:g} deg transmission-angle limit",
             }
         )
-    return {
-        "design": design,
-        "active": active,
-        "stats": {
-            "status": status,
-            "success": bool(st.get("success", False)),
-            "iterations": int(st.get("iter_count", -1)),
-            "kkt": kkt[:3],
-            "objective": float(sol["f"]) / scale,
-        },
-    }
+    return active
