@@ -96,6 +96,24 @@ def representative(cases: list, keep: int) -> list:
     return [cover[round(i * step)] for i in range(keep)]
 
 
+def dearest_modules_first(items, durations: dict[str, float]) -> None:
+    """Reorder ``items`` in place: test modules by their measured total, dearest first, each
+    module's tests in their own order (module fixtures are set up once per worker, as before).
+
+    With two workers the suite ends when the later one does; a module of minutes started last
+    leaves the other core idle meanwhile. Dealt dearest first, the long modules overlap with the
+    many short ones behind them. Unmeasured modules count as 0 and keep their order.
+    """
+    cost: dict[str, float] = {}
+    first: dict[str, int] = {}
+    for i, item in enumerate(items):
+        mod = item.nodeid.split("::", 1)[0]
+        cost[mod] = cost.get(mod, 0.0) + durations.get(item.nodeid, 0.0)
+        first.setdefault(mod, i)
+    order = {m: k for k, m in enumerate(sorted(cost, key=lambda m: (-cost[m], first[m])))}
+    items.sort(key=lambda it: order[it.nodeid.split("::", 1)[0]])  # stable within a module
+
+
 def mark_measured_slow(items, durations: dict[str, float], slow_s: float) -> list:
     """Mark ``slow`` every item measured at ``slow_s`` seconds or more (tests/_durations.py);
     returns the items it marked. An item without a measurement is left as it is."""
@@ -111,7 +129,9 @@ def mark_measured_slow(items, durations: dict[str, float], slow_s: float) -> lis
 def pytest_collection_modifyitems(config, items):
     from tests import _durations
 
-    mark_measured_slow(items, _durations.load(), _durations.SLOW_S)
+    durations = _durations.load()
+    mark_measured_slow(items, durations, _durations.SLOW_S)
+    dearest_modules_first(items, durations)
     if FULL_MATRICES:
         return
     groups: dict[tuple, list] = {}

@@ -72,3 +72,17 @@ def test_measured_durations_mark_the_slow_ones_and_leave_the_rest():
     shipped = _durations.load()
     assert shipped and all(v >= _durations.KEEP_S for v in shipped.values())
     assert all(k.startswith("tests/test_") and "::" in k for k in shipped)
+
+
+def test_the_dearest_modules_run_first_with_their_tests_in_order():
+    """conftest.dearest_modules_first: modules by their measured total, dearest first; a
+    module's tests keep their order and stay together; unmeasured modules keep theirs, last."""
+    from types import SimpleNamespace
+
+    from tests.conftest import dearest_modules_first
+
+    ids = ["a.py::1", "a.py::2", "b.py::1", "c.py::1", "c.py::2", "d.py::1", "e.py::1"]
+    items = [SimpleNamespace(nodeid=i) for i in ids]
+    dearest_modules_first(items, {"a.py::1": 1.0, "b.py::1": 0.5, "c.py::2": 9.0, "a.py::2": 1.0})
+    got = [i.nodeid for i in items]
+    assert got == ["c.py::1", "c.py::2", "a.py::1", "a.py::2", "b.py::1", "d.py::1", "e.py::1"]
