@@ -46,34 +46,39 @@ lint: $(STAMP)
 format: $(STAMP)
 	$(PY) -m ruff format derivation src tests notebooks
 
-# tests run on both cores of the 2-core machines (pytest-xdist); TEST_WORKERS=0 runs them in one process
+# tests run on both cores of the 2-core machines (pytest-xdist); TEST_WORKERS=0 runs them in one process.
+# One test at a time to a free worker (--maxschedchunk 1), the dearest modules first
+# (tests/conftest.py): xdist's default hands each worker a quarter of the suite up front, and the
+# worker that got the long modules then ran minutes after the other had finished (854 s for 595 s
+# of work per worker at 8919fda)
 TEST_WORKERS ?= 2
+XDIST := -n $(TEST_WORKERS) --maxschedchunk 1
 
 ## test: the whole suite: drift check, lint, every test (slow ones too) but the deep cross-checks;
 ## the tests read the derivation check-derived left in the derive cache (no second derivation)
 test: $(STAMP) check-derived lint
-	$(PY) -m pytest -q -n $(TEST_WORKERS) -m "not deep"
+	$(PY) -m pytest -q $(XDIST) -m "not deep"
 
 ## test-full: every case of every test matrix and the tests of minutes (make test runs each
 ## matrix's representative cases: tests/conftest.py); longer than an hour and a half on 2 cores
 test-full: $(STAMP) check-derived lint
-	ICSUS_TEST_FULL=1 $(PY) -m pytest -q -n $(TEST_WORKERS) -m "not deep"
+	ICSUS_TEST_FULL=1 $(PY) -m pytest -q $(XDIST) -m "not deep"
 
 ## test-fast: the inner loop: no test marked slow or deep, and none measured at a second or more
 ## (tests/data/durations.json, written by make durations; tests/_durations.py)
 test-fast: $(STAMP)
-	$(PY) -m pytest -q -n $(TEST_WORKERS) -m "not slow and not deep"
+	$(PY) -m pytest -q $(XDIST) -m "not slow and not deep"
 
 ## durations: measure every test of make test (two workers) into tests/data/durations.json
 DURATIONS_XML ?= $(or $(TMPDIR),/tmp)/icsus-durations-$(shell id -u).xml
 durations: $(STAMP) check-derived
-	$(PY) -m pytest -q -n $(TEST_WORKERS) -m "not deep" -p no:cacheprovider --junitxml=$(DURATIONS_XML)
+	$(PY) -m pytest -q $(XDIST) -m "not deep" -p no:cacheprovider --junitxml=$(DURATIONS_XML)
 	$(PY) -m tests._durations $(DURATIONS_XML) tests/data/durations.json
 
 ## test-deep: the symbolic forms of the Lagrange cross-checks (make test checks them at random
 ## points in 50-digit arithmetic) and the exact Lagrangian of every layout (not in CI: make test is)
 test-deep: $(STAMP)
-	$(PY) -m pytest -q -n $(TEST_WORKERS) -m deep
+	$(PY) -m pytest -q $(XDIST) -m deep
 
 ## fuzz: the CLI contract under a long randomized run and the whole hostile catalogue
 ## (make test runs a short fixed-seed sample and the catalogue's quick part)

@@ -10,10 +10,14 @@ import icsus
 from icsus.analysis import sweep as SW
 from icsus.engine import compiled_sweep as CS
 from icsus.engine.compiled import cache_dir, compiler
+from icsus.params import linear_idealization
 
 pytestmark = pytest.mark.skipif(compiler() is None, reason="no C compiler (cc or $CC)")
 
 PS = icsus.builtin("sport")
+#: The cache and chunking tests' set: without end stops and asymmetric dampers one library (the
+#: schedule's) serves every variant; on sport's kinks the halved schedules are built too
+SMOOTH = linear_idealization(PS)
 MODEL = icsus.model("hybrid", kinematics="exact")
 MAN = SW.maneuver("traction-step", duration=5.0, n_samples=501)
 METRICS = ["peak_abs_theta", "min_R1", "final_y"]
@@ -32,9 +36,9 @@ def _values(n: int, seed: int = 15) -> np.ndarray:
     return base * np.random.default_rng(seed).uniform(0.8, 1.2, (n, len(NAMES)))
 
 
-def _eval(vals, **kw):
+def _eval(vals, params=PS, **kw):
     kw.setdefault("tol", TOL)
-    return SW.evaluate(MODEL, PS, NAMES, vals, MAN, METRICS, **kw)
+    return SW.evaluate(MODEL, params, NAMES, vals, MAN, METRICS, **kw)
 
 
 def test_compiled_route_matches_cvodes_reference():
@@ -101,11 +105,11 @@ def test_library_is_keyed_by_the_generated_model(monkeypatch, tmp_path):
     """The build is reproducible (a fresh cache gets the same file, byte for byte), and a
     changed generated model (another fingerprint) builds and loads another library."""
     vals = _values(2)
-    _eval(vals, method="compiled")
+    _eval(vals, SMOOTH, method="compiled")
     before = set(cache_dir().iterdir())
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     monkeypatch.setattr(CS, "_LOADED", {})
-    _eval(vals, method="compiled")
+    _eval(vals, SMOOTH, method="compiled")
     fresh = {p.name: p.read_bytes() for p in cache_dir().iterdir()}
     assert fresh and all(
         any(p.name == name and p.read_bytes() == data for p in before)
@@ -115,7 +119,7 @@ def test_library_is_keyed_by_the_generated_model(monkeypatch, tmp_path):
     assert set(cache_dir().iterdir()) == before
     monkeypatch.setattr(CS, "model_fingerprint", lambda m: "0" * 64)
     monkeypatch.setattr(CS, "_LOADED", {})
-    _eval(vals, method="compiled")
+    _eval(vals, SMOOTH, method="compiled")
     new = set(cache_dir().iterdir()) - before  # libraries, each with its SHA-256 record
     suffixes = sorted(p.suffix for p in new)
     assert suffixes.count(".so") >= 1 and suffixes.count(".so") == suffixes.count(".sha256")
@@ -155,11 +159,11 @@ def test_dask_chunks_use_the_compiled_route_bitwise(tmp_path):
         SW.parse_vary("c2=4000:6000:3"),
     ]
     names, _, values = SW.grid(varies)
-    compiled = SW.evaluate(MODEL, PS, names, values, MAN, METRICS, method="compiled")
-    cvodes = SW.evaluate(MODEL, PS, names, values, MAN, METRICS, method="integrate")
+    compiled = SW.evaluate(MODEL, SMOOTH, names, values, MAN, METRICS, method="compiled")
+    cvodes = SW.evaluate(MODEL, SMOOTH, names, values, MAN, METRICS, method="integrate")
     assert not np.array_equal(compiled, cvodes)  # the two routes are told apart by their bits
     for chunk in (5, 12):
-        ds = D.sweep(MODEL, PS, varies, MAN, METRICS, store=tmp_path / f"s{chunk}.zarr",
+        ds = D.sweep(MODEL, SMOOTH, varies, MAN, METRICS, store=tmp_path / f"s{chunk}.zarr",
                      n_workers=1, chunk_size=chunk)  # fmt: skip
         got = np.stack([ds[m].values.ravel() for m in METRICS], axis=1)
         np.testing.assert_array_equal(got.view(np.uint64), compiled.view(np.uint64))
@@ -186,12 +190,12 @@ def test_resume_without_a_compiler_refuses_instead_of_mixing_routes(tmp_path, mo
 
     varies = _dask_varies()
     names, _, values = SW.grid(varies)
-    compiled = SW.evaluate(MODEL, PS, names, values, MAN, METRICS, method="compiled")
+    compiled = SW.evaluate(MODEL, SMOOTH, names, values, MAN, METRICS, method="compiled")
     store = tmp_path / "s.zarr"
     # in-process workers (threads), so that they see this test's environment
     with LocalCluster(n_workers=1, processes=False, dashboard_address=None) as cluster:
         with Client(cluster) as client:
-            D.sweep(MODEL, PS, varies, MAN, METRICS, store=store, client=client, chunk_size=4)
+            D.sweep(MODEL, SMOOTH, varies, MAN, METRICS, store=store, client=client, chunk_size=4)
             assert D.open_dataset(store).attrs["route"] == "compiled"
             total = D.store_progress(store)[1]
             (store / "icsus-chunk-1.json").unlink()  # as if the run had been stopped there
@@ -200,11 +204,11 @@ def test_resume_without_a_compiler_refuses_instead_of_mixing_routes(tmp_path, mo
             with pytest.raises(
                 ParameterError, match=r"on the 'compiled' route .* on the 'integrate' route"
             ):
-                D.sweep(MODEL, PS, varies, MAN, METRICS, store=store, client=client)
+                D.sweep(MODEL, SMOOTH, varies, MAN, METRICS, store=store, client=client)
             assert D.store_progress(store) == (total - 1, total)  # nothing computed otherwise
             assert "no C compiler" not in capsys.readouterr().err  # the refusal is the one line
             monkeypatch.delenv("CC")
-            ds = D.sweep(MODEL, PS, varies, MAN, METRICS, store=store, client=client)
+            ds = D.sweep(MODEL, SMOOTH, varies, MAN, METRICS, store=store, client=client)
     got = np.stack([ds[m].values.ravel() for m in METRICS], axis=1)
     np.testing.assert_array_equal(got.view(np.uint64), compiled.view(np.uint64))
 

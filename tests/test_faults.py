@@ -242,10 +242,9 @@ def test_exact_sweep_with_a_corrupt_cache_rebuilds_and_agrees(tmp_path, capsys, 
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     monkeypatch.setattr(CS, "_LOADED", {})
     args = [*SWEEP[:2], "conventional", "--kinematics", "exact", *SWEEP[3:]]
-    # 1 ms samples: on 10 ms ones the base set misses the default 1e-10 in 64 substeps as its
-    # stops engage, and the compiled route sends every variant to CVODES (no library to damage)
-    args[args.index("--samples") + 1] = "501"
-    args += ["--vary", "k1=1e5:2e5:3", "--method", "compiled"]
+    # street: no end stops, so one library (the schedule's) serves every variant; on sport's
+    # kinked stops the variants need the halved schedules too, four builds of seconds each
+    args += ["--params", "street", "--vary", "k1=1e5:2e5:3", "--method", "compiled"]
     assert main([*args, "--out", str(tmp_path / "a.nc")]) == 0
     libs = sorted((tmp_path / "cache" / "icsus" / "compiled").glob("*.so"))
     assert libs

@@ -770,7 +770,7 @@ def test_out_inside_store_is_refused_before_computing(tmp_path, capsys):
 
 def test_multi_file_output_is_swapped_in_whole(tmp_path, capsys, monkeypatch):
     """A failure while writing a run's files leaves the previous run's folder untouched."""
-    import icsus.engine.simulate as S
+    import icsus.plot.simulate as PLOT
 
     out = tmp_path / "run"
     args = ["simulate", "--model", "conventional", "--maneuver", "braking", "--duration", "0.5"]
@@ -779,11 +779,11 @@ def test_multi_file_output_is_swapped_in_whole(tmp_path, capsys, monkeypatch):
     before = {p.name: p.read_bytes() for p in out.iterdir()}
     assert set(before) == {"simulation.csv", "heave.png", "pitch.png", "wheel_loads.png"}
 
-    def broken_plot(self, folder):
+    def broken_plot(result, folder):
         (Path(folder) / "heave.png").write_bytes(b"half")
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(S.SimResult, "plot", broken_plot)
+    monkeypatch.setattr(PLOT, "plot_simulation", broken_plot)
     code, err = _main(capsys, *args, "--set", "c1=6000", "--quiet", "--out", str(out))
     assert code == 2
     _one_stderr_line(err, "--out", "no space left")
