@@ -416,9 +416,7 @@ def _constant_phase(Phi, G1, Cs, xi, rest: int, block: int, peak, low) -> np.nda
     O[:, :, 0] = np.matmul(Cs, F)
     for j in range(1, b):
         np.matmul(O[:, :, j - 1], F, out=O[:, :, j])
-    Fb = F
-    for _ in range(b - 1):  # F^b
-        Fb = np.matmul(Fb, F)
+    Fb = np.linalg.matrix_power(F, b)  # by squaring: 2 log2(b) batched products, not b - 1
     nblk = -(-rest // b)
     Xi = np.empty((n, nxi, nblk))
     Xi[:, :, 0] = xi

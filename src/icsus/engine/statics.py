@@ -186,21 +186,34 @@ def no_equilibrium_mask(model: Model, P: np.ndarray, tol: float = 1e-9) -> np.nd
     n = P.shape[1]
     if not model.has_static_equilibrium:
         return np.zeros(n, dtype=bool)
-    names = model.statics_names
-    st = np.array(model.statics.map(n)(P)).reshape(len(names), -1)
+    checks, names = _refusal_checks(model)
+    st = np.array(checks.map(n)(P)).reshape(len(names), -1)
     weight, arm = _scales(model, P)
     bad = np.zeros(n, dtype=bool)
     if "residual_force" in names:
         bad |= np.abs(st[names.index("residual_force")]) > tol * weight
     if "residual_moment" in names:
         bad |= np.abs(st[names.index("residual_moment")]) > tol * weight * arm
-    heave = _heave_rate(model)
-    if heave is not None:  # no spring carries the weight (e.g. k = 0)
-        rate = np.array(heave.map(n)(P)).ravel()
+    if "heave_rate" in names:  # no spring carries the weight (e.g. k = 0)
         pn = model.parameter_names
         g = P[pn.index("g")] if "g" in pn else 9.81
-        bad |= np.abs(rate) <= _HEAVE_TOL * np.abs(g) / arm
+        bad |= np.abs(st[names.index("heave_rate")]) <= _HEAVE_TOL * np.abs(g) / arm
     return bad
+
+
+@lru_cache(maxsize=16)
+def _refusal_checks(model: Model) -> tuple[ca.Function, tuple[str, ...]]:
+    """``p -> [residual_force, residual_moment, heave_rate]`` (those the model has), one SX
+    function: the statics' other outputs pruned, so a batch of variants evaluates only these."""
+    p = ca.SX.sym("p", model.np)
+    names = [n for n in ("residual_force", "residual_moment") if n in model.statics_names]
+    st = model.statics(p)
+    rows = [st[model.statics_names.index(n)] for n in names]
+    heave = _heave_rate(model)
+    if heave is not None:
+        names.append("heave_rate")
+        rows.append(heave(p))
+    return ca.Function("refusal_checks", [p], [ca.vertcat(*rows)]), tuple(names)
 
 
 @lru_cache(maxsize=16)
