@@ -110,20 +110,38 @@ def pose(geom: Geometry, y: float, theta: float, zr1: float = 0.0, zr2: float = 
     return Pose(chassis, off.copy(), pivots, (axles[0], axles[1]), (geom.rho1, geom.rho2), ground)
 
 
-def draw(ax, p: Pose, *, color: str = "C0", alpha: float = 1.0, label: str | None = None) -> None:
-    """Draw one pose on a matplotlib axis."""
+def draw(ax, p: Pose, *, color: str = "C0", alpha: float = 1.0, label: str | None = None) -> list:
+    """Draw one pose on a matplotlib axis; returns its artists (:func:`_move` places them
+    at another pose)."""
     from matplotlib.patches import Circle, Polygon
 
-    ax.add_patch(
-        Polygon(p.chassis, closed=True, fill=True, alpha=0.25 * alpha, color=color, label=label)
-    )
-    ax.add_patch(Polygon(p.chassis, closed=True, fill=False, alpha=alpha, color=color))
+    arts = [
+        ax.add_patch(
+            Polygon(p.chassis, closed=True, fill=True, alpha=0.25 * alpha, color=color, label=label)
+        ),
+        ax.add_patch(Polygon(p.chassis, closed=True, fill=False, alpha=alpha, color=color)),
+    ]
     for piv, axle, rho in zip(p.pivots, p.axles, p.radii, strict=True):
-        ax.plot([piv[0], axle[0]], [piv[1], axle[1]], color=color, lw=3, alpha=alpha)
-        ax.add_patch(Circle(tuple(axle), rho, fill=False, lw=2, color=color, alpha=alpha))
-        ax.plot(*piv, "o", color=color, ms=4, alpha=alpha)
-    ax.plot(*p.com, "+", color="k", ms=10, alpha=alpha)
-    ax.axhline(p.ground, color="0.3", lw=1)
+        (arm,) = ax.plot([piv[0], axle[0]], [piv[1], axle[1]], color=color, lw=3, alpha=alpha)
+        wheel = ax.add_patch(Circle(tuple(axle), rho, fill=False, lw=2, color=color, alpha=alpha))
+        (pivot,) = ax.plot(*piv, "o", color=color, ms=4, alpha=alpha)
+        arts += [arm, wheel, pivot]
+    (com,) = ax.plot(*p.com, "+", color="k", ms=10, alpha=alpha)
+    arts += [com, ax.axhline(p.ground, color="0.3", lw=1)]
+    return arts
+
+
+def _move(arts: list, p: Pose) -> None:
+    """Put the artists :func:`draw` returned at the pose ``p`` (the same radii)."""
+    arts[0].set_xy(p.chassis)
+    arts[1].set_xy(p.chassis)
+    for w, (piv, axle) in enumerate(zip(p.pivots, p.axles, strict=True)):
+        arm, wheel, pivot = arts[2 + 3 * w : 5 + 3 * w]
+        arm.set_data([piv[0], axle[0]], [piv[1], axle[1]])
+        wheel.set_center(tuple(axle))
+        pivot.set_data([piv[0]], [piv[1]])
+    arts[-2].set_data([p.com[0]], [p.com[1]])
+    arts[-1].set_ydata([p.ground, p.ground])
 
 
 def _frame_axes(ax, geom: Geometry) -> None:
@@ -199,15 +217,17 @@ def animate(
     idx = np.linspace(0, len(t) - 1, min(max_frames, len(t))).round().astype(int)
     fig, ax = plt.subplots(figsize=(5, 3.2))
 
+    # the rest pose and the axes once; each frame moves the pose's artists and retitles
+    draw(ax, pose(geom, 0.0, 0.0), color="0.6", alpha=0.5)
+    moving = draw(ax, pose(geom, exaggerate * y[idx[0]], exaggerate * theta[idx[0]]), color="C0")
+    _frame_axes(ax, geom)
+    heading = ax.set_title("", fontsize=9)
+
     def frame(k: int):
-        ax.clear()
         i = idx[k]
-        draw(ax, pose(geom, 0.0, 0.0), color="0.6", alpha=0.5)
-        draw(ax, pose(geom, exaggerate * y[i], exaggerate * theta[i]), color="C0")
-        _frame_axes(ax, geom)
-        ax.set_title(
-            f"{title} t = {t[i]:.2f} s" + (f" (x{exaggerate:g})" if exaggerate != 1 else ""),
-            fontsize=9,
+        _move(moving, pose(geom, exaggerate * y[i], exaggerate * theta[i]))
+        heading.set_text(
+            f"{title} t = {t[i]:.2f} s" + (f" (x{exaggerate:g})" if exaggerate != 1 else "")
         )
         return []
 
