@@ -47,13 +47,13 @@ format: $(STAMP)
 	$(PY) -m ruff format derivation src tests notebooks
 
 # tests run on both cores of the 2-core machines (pytest-xdist); TEST_WORKERS=0 runs them in one process.
-# A whole test module at a time to a free worker (--dist loadscope: its module fixtures are built
-# once), the dearest modules first (tests/conftest.py). xdist's default hands each worker a
-# quarter of the suite up front: the worker that got the long modules ran minutes after the
-# other had finished (854 s for 595 s of work per worker at 8919fda); one test at a time
-# balanced it (622 s for 600 s at ff2ef19) but built the module fixtures in both workers
+# One test at a time to a free worker (--maxschedchunk 1), the dearest modules first
+# (tests/conftest.py). xdist's default hands each worker a quarter of the suite up front: the
+# worker that got the long modules ran minutes after the other had finished (854 s for 595 s of
+# work per worker at 8919fda); one test at a time: 622 s for 600 s (ff2ef19); a whole module at a
+# time (--dist loadscope, its module fixtures built once): 709 s for 662 s
 TEST_WORKERS ?= 2
-XDIST := -n $(TEST_WORKERS) --dist loadscope
+XDIST := -n $(TEST_WORKERS) --maxschedchunk 1
 
 ## test: the whole suite: drift check, lint, every test (slow ones too) but the deep cross-checks;
 ## the tests read the derivation check-derived left in the derive cache (no second derivation)
