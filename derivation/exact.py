@@ -502,9 +502,16 @@ def geometric_stiffness() -> GeometricStiffness:
         for i in (1, 2)
     }
 
+    # sqrt(1 - sin^2 alpha_i) = cos(alpha_i) written in directly: simplify found it, with an Abs
+    # to drop, in two more passes over the larger forms (a second of the derivation)
+    cos = {
+        sp.Pow(1 - sp.sin(a) ** 2, sp.Rational(k, 2)): sp.cos(a) ** k
+        for a in (S.alpha1, S.alpha2)
+        for k in (1, -1)
+    }
+
     def readable(e: sp.Expr) -> sp.Expr:
-        e = sp.simplify(sp.simplify(e.subs(angle)).replace(sp.Abs, lambda a: a))
-        return sp.simplify(sp.expand(e).subs(short))
+        return sp.simplify(sp.expand(e.subs(angle).xreplace(cos)).subs(short))
 
     lever = sp.zeros(2, 2)
     shift = sp.zeros(2, 2)

@@ -795,23 +795,24 @@ def _jobs() -> int:
     return max(1, min(2, os.cpu_count() or 1))
 
 
-#: Relative CPU cost of one piece of each kind (seconds on a 2-core machine, measured with
-#: ``ICSUS_DERIVE_JOBS=1``); only the balance of the workers depends on them, never the output.
+#: Relative CPU cost of one piece of each kind (seconds on a 2-core machine, each affinity group
+#: timed in a forked worker as :func:`_run_all` runs it, 2026-12-25); only the balance of the
+#: workers depends on them, never the output.
 _COST = {
-    ("model", "exact", "rigid"): 0.6,
-    ("model", "exact", "tyred"): 0.5,
-    ("model", "linear", "rigid"): 0.6,
-    ("model", "linear", "tyred"): 0.5,
-    ("seated", "linear", "rigid"): 0.6,
-    ("seated", "linear", "tyred"): 0.6,
-    "steering": 0.8,
-    "verify": 2.6,
-    "figures": 0.05,
-    "steering-verification": 0.9,
+    ("model", "exact", "rigid"): 0.27,
+    ("model", "exact", "tyred"): 0.33,
+    ("model", "linear", "rigid"): 0.47,
+    ("model", "linear", "tyred"): 0.42,
+    ("seated", "linear", "rigid"): 0.08,
+    ("seated", "linear", "tyred"): 0.08,
+    "steering": 0.45,
+    "verify": 1.4,
+    "figures": 0.03,
+    "steering-verification": 0.48,
     "linearization": 0.01,
-    "drive": 0.35,
-    "readings": 0.5,
-    "monoshock": 0.2,
+    "drive": 0.38,
+    "readings": 0.14,
+    "monoshock": 0.1,
 }
 
 
@@ -827,23 +828,25 @@ def _affinities() -> list[list[tuple[str, object]]]:
     The exact rigid-wheel models and the linearization share the geometric stiffness; the exact
     tyred models share the tyred linear equivalent; the linear models of a wheel model share
     their stages; the verification, the readings and §5's figures share the thesis's readings;
-    the steering layouts and their verification share the linkage geometry.
+    the steering layouts and their verification share the linkage geometry; a seated-rider
+    model shares the linear stages of its wheel model.
     """
     models = sorted(REGISTRY)
 
     def of(kin: str, wheels: str) -> list[tuple[str, object]]:
         return [("model", k) for k in models if k[1:] == (kin, wheels)]
 
+    def seated(wheels: str) -> list[tuple[str, object]]:
+        return [("seated", k) for k in sorted(SEATED) if k[2] == wheels]
+
     steer = [("steering", name) for name in sorted(steering.LAYOUTS)]
     groups = [
         [*of("exact", "rigid"), ("linearization", None)],
         of("exact", "tyred"),
         [("verify", None), ("readings", None), ("figures", None)],
-        of("linear", "rigid"),
-        [*of("linear", "tyred"), ("drive", None)],
+        [*of("linear", "rigid"), *seated("rigid")],
+        [*of("linear", "tyred"), ("drive", None), *seated("tyred")],
         [*steer, ("steering-verification", None)],
-        [("seated", k) for k in sorted(SEATED) if k[2] == "rigid"],
-        [("seated", k) for k in sorted(SEATED) if k[2] == "tyred"],
         [("monoshock", None)],
     ]
     known = {t for g in groups for t in g}
