@@ -100,6 +100,29 @@ def test_a_schedule_the_base_cannot_meet_sends_every_variant_to_cvodes():
     )
 
 
+def test_parameters_held_at_0_or_1_are_compiled_in_with_the_same_bits(monkeypatch):
+    """The elements the linear idealization leaves out (end stops at 0, unit blow-off ratios)
+    are constants in the library: a third fewer operations and the bits of the general library.
+    Planted: folding a parameter the variants vary (at its base value) changes the results."""
+    p0, _ = (np.array(v) for v in SW.split_values(MODEL, MAN, SMOOTH))
+    fold = CS.folded(p0[:, None], p0)
+    folded_names = {MODEL.parameter_names[i] for i, _ in fold}
+    assert {"kbump1", "ktop2", "prog", "blowoff1"} <= folded_names
+    assert not folded_names & {"k1", "c2", "m", "H"}
+    P = p0[:, None].repeat(2, 1)
+    P[MODEL.parameter_names.index("kbump1"), 1] = 5e4  # one variant has a stop: not folded
+    assert "kbump1" not in {MODEL.parameter_names[i] for i, _ in CS.folded(P, p0)}
+    iu = (MODEL.input_names.index(MAN.inputs[0]),)
+    assert CS._step(MODEL, iu, fold).n_instructions() < 0.7 * CS._step(MODEL, iu).n_instructions()
+    vals = _values(3)
+    got = _eval(vals, SMOOTH, method="compiled")
+    monkeypatch.setattr(CS, "folded", lambda P, pb: ())
+    np.testing.assert_array_equal(_eval(vals, SMOOTH, method="compiled"), got)
+    ic2 = MODEL.parameter_names.index("c2")
+    monkeypatch.setattr(CS, "folded", lambda P, pb: ((ic2, float(pb[ic2])),))
+    assert not np.array_equal(_eval(vals, SMOOTH, method="compiled"), got)
+
+
 @pytest.mark.slow
 def test_library_is_keyed_by_the_generated_model(monkeypatch, tmp_path):
     """The build is reproducible (a fresh cache gets the same file, byte for byte), and a

@@ -25,6 +25,15 @@ so a variant is not sent there sooner). Because the schedule depends only on the
 every variant is computed and judged by itself, a variant's result does not depend on which
 other variants share its batch: results are the same bits whatever the chunking
 (``tests/test_compiled_sweep.py``).
+
+**Constants compiled in.** A parameter at 0 or 1 in the base set and in every variant of the
+batch (an element the set leaves out: no end stops, no progressive rate, no blow-off) is written
+into the library as that constant, and CasADi drops the products by 0 and 1 and the sums with
+0 as it builds the expressions: on the linear idealization of ``sport`` the exact hybrid
+model's right-hand side goes from 413 to 245 operations. ``x * 0 -> 0`` and ``x * 1 -> x`` are
+what the general library computes at run time, up to the sign of a zero, so the folded library
+gives the same bits (``tests/test_compiled_sweep.py``); each pattern of folded parameters is its
+own library in the cache.
 """
 
 from __future__ import annotations
@@ -81,6 +90,29 @@ _MAX_SUB = 64  # most substeps in one interval
 _BLOCK = 32  # variants per mapped call (CasADi's map set-up grows faster than its size)
 _LEVELS = 4  # the schedule, then halved steps up to three times, before CVODES takes over
 _WARNED: list[bool] = []
+#: Values a parameter held by every variant is compiled in as (see the module docstring).
+_FOLDED_VALUES = (0.0, 1.0)
+
+Fold = tuple[tuple[int, float], ...]
+
+
+def folded(P: np.ndarray, p_base: np.ndarray) -> Fold:
+    """``((index, value), ...)``: the parameters at 0 or 1 in ``p_base`` and in every column of
+    ``P`` (parameters x variants), compiled in as constants."""
+    P, pb = np.asarray(P, dtype=float), np.asarray(p_base, dtype=float)
+    return tuple(
+        (i, float(v))
+        for i, v in enumerate(pb)
+        if v in _FOLDED_VALUES and (P.shape[1] == 0 or bool((P[i] == v).all()))
+    )
+
+
+def _with_constants(p, fold: Fold):
+    """The parameter vector ``p`` with the folded entries replaced by their constants."""
+    if not fold:
+        return p
+    const = dict(fold)
+    return ca.vertcat(*[const[i] if i in const else p[i] for i in range(p.shape[0])])
 
 
 def applies(model: Model, man: Maneuver, metrics: Sequence[str], warn: bool = True) -> bool:
@@ -111,23 +143,25 @@ def _u_of(model: Model, iu: tuple[int, ...], a, w):
 
 
 @lru_cache(maxsize=16)
-def _step(model: Model, iu: tuple[int, ...]) -> ca.Function:
+def _step(model: Model, iu: tuple[int, ...], fold: Fold = ()) -> ca.Function:
     """One Dormand-Prince step ``(x, k1, W, p, a, h, tol) -> (x_next, k7, err, r2, r3, r4, r5)``.
 
     ``W`` holds the input shapes at the 7 stage times; ``err`` is the largest local error
-    estimate scaled by ``tol * (1 + |x|)``; ``r2..r5`` are the dense-output coefficients.
+    estimate scaled by ``tol * (1 + |x|)``; ``r2..r5`` are the dense-output coefficients. The
+    parameters in ``fold`` are the constants they hold (:func:`folded`).
     """
     nx, ni = model.nx, len(iu)
     x, k1 = ca.SX.sym("x", nx), ca.SX.sym("k1", nx)
     W, p, a = ca.SX.sym("W", ni, 7), ca.SX.sym("p", model.np), ca.SX.sym("a", ni)
     h, tol = ca.SX.sym("h"), ca.SX.sym("tol")
+    pc = _with_constants(p, fold)
 
     def comb(coef, K):
         return h * sum((c * K[j] for j, c in enumerate(coef) if c), ca.SX.zeros(nx))
 
     K = [k1]
     for i in range(1, 7):
-        K.append(model.ode(x + comb(_A[i], K), _u_of(model, iu, a, W[:, i]), p))
+        K.append(model.ode(x + comb(_A[i], K), _u_of(model, iu, a, W[:, i]), pc))
     x_new = x + comb(_A[6], K)
     e = comb(_E, K)
     err = ca.mmax(ca.fabs(e) / (tol * (1.0 + ca.fmax(ca.fabs(x), ca.fabs(x_new)))))
@@ -139,18 +173,21 @@ def _step(model: Model, iu: tuple[int, ...]) -> ca.Function:
 
 
 @lru_cache(maxsize=16)
-def _signals(model: Model, iu: tuple[int, ...], rows: tuple[int, ...]) -> ca.Function:
+def _signals(
+    model: Model, iu: tuple[int, ...], rows: tuple[int, ...], fold: Fold = ()
+) -> ca.Function:
     """``sig(x, w, p, a)``: all :data:`SIGNALS` at one sample (input shapes ``w``), computed for
     the rows in ``rows`` and NaN for the others (the metrics asked for do not read them)."""
     x, w = ca.SX.sym("x", model.nx), ca.SX.sym("w", len(iu))
     p, a = ca.SX.sym("p", model.np), ca.SX.sym("a", len(iu))
-    col = signal_rows(model, x, model.outputs(x, _u_of(model, iu, a, w), p), rows)
+    u = _u_of(model, iu, a, w)
+    col = signal_rows(model, x, model.outputs(x, u, _with_constants(p, fold)), rows)
     return ca.Function("icsus_signals", [x, w, p, a], [ca.vertcat(*col)])
 
 
 @lru_cache(maxsize=64)
 def _block(model: Model, iu: tuple[int, ...], rows: tuple[int, ...], m: int, n: int,
-           dt: float) -> ca.Function:  # fmt: skip
+           dt: float, fold: Fold = ()) -> ca.Function:  # fmt: skip
     """One scheduled step: ``n`` substeps of ``dt/n`` when ``m == 1``, else one step of ``m*dt``
     with dense output at the ``m`` samples it covers.
 
@@ -162,7 +199,7 @@ def _block(model: Model, iu: tuple[int, ...], rows: tuple[int, ...], m: int, n: 
     x, k1 = ca.MX.sym("x", nx), ca.MX.sym("k1", nx)
     W, Ws = ca.MX.sym("W", ni, 7 * n), ca.MX.sym("Ws", ni, m)
     p, a, tol = ca.MX.sym("p", model.np), ca.MX.sym("a", ni), ca.MX.sym("tol")
-    step = _step(model, iu)
+    step = _step(model, iu, fold)
     if m == 1:
         acc = step.mapaccum(f"icsus_sub{n}", n, [0, 1], [0, 1])
         xs, ks, er, *_ = acc(x, k1, W, p, a, dt / n, tol)  # W sliced 7 columns per substep
@@ -174,7 +211,7 @@ def _block(model: Model, iu: tuple[int, ...], rows: tuple[int, ...], m: int, n: 
         c = [th, th * (1 - th), th**2 * (1 - th), th**2 * (1 - th) ** 2]
         X = ca.repmat(x, 1, m) + ca.mtimes(ca.horzcat(r2, r3, r4, r5), ca.DM(np.vstack(c)))
         X = ca.horzcat(X[:, : m - 1], x_next)  # the last sample is the step's end exactly
-    S = _signals(model, iu, rows).map(m)(X, Ws, p, a)
+    S = _signals(model, iu, rows, fold).map(m)(X, Ws, p, a)
     return ca.Function(
         f"icsus_block_m{m}_n{n}",
         [x, k1, W, Ws, p, a, tol],
@@ -265,9 +302,14 @@ def _runs(steps: Sequence[tuple[int, int]]) -> list[tuple[int, int, int]]:
 
 
 def _trajectory(
-    model: Model, man: Maneuver, rows: tuple[int, ...], steps: tuple[tuple[int, int], ...]
+    model: Model,
+    man: Maneuver,
+    rows: tuple[int, ...],
+    steps: tuple[tuple[int, int], ...],
+    fold: Fold = (),
 ) -> ca.Function:
-    """``traj(p, a, x0, tol) -> (S, err)`` over the whole grid, as one CasADi function."""
+    """``traj(p, a, x0, tol) -> (S, err)`` over the whole grid, as one CasADi function (the
+    parameters in ``fold`` compiled in as their constants)."""
     ni = len(man.inputs)
     iu = tuple(model.input_names.index(s) for s in man.inputs)
     P = ca.MX.sym("p", model.np)
@@ -278,11 +320,11 @@ def _trajectory(
     u0 = [ca.MX(0)] * model.nu
     for j, i in enumerate(iu):
         u0[i] = A[j] * float(w0[j, 0])
-    x, k1 = X0, model.ode(X0, ca.vertcat(*u0), P)
-    S, errs = [_signals(model, iu, rows)(X0, ca.DM(w0), P, A)], []
+    x, k1 = X0, model.ode(X0, ca.vertcat(*u0), _with_constants(P, fold))
+    S, errs = [_signals(model, iu, rows, fold)(X0, ca.DM(w0), P, A)], []
     k = 0
     for m, n, count in _runs(steps):
-        blk = _block(model, iu, rows, m, n, man.dt)
+        blk = _block(model, iu, rows, m, n, man.dt, fold)
         Ws, Wss = [], []
         for q in range(count):
             W, Wsq = _stage_shapes(man, (k + q * m) * man.dt, m, n)
@@ -305,8 +347,11 @@ def _trajectory(
 _LOADED: dict[tuple, ca.Function] = {}
 
 
-def _compiled(model: Model, man: Maneuver, rows: tuple[int, ...], steps) -> ca.Function:
-    """The compiled ``traj`` of this model, manoeuvre grid, signal rows and schedule (loaded once)."""
+def _compiled(
+    model: Model, man: Maneuver, rows: tuple[int, ...], steps, fold: Fold = ()
+) -> ca.Function:
+    """The compiled ``traj`` of this model, manoeuvre grid, signal rows, schedule and folded
+    parameters (loaded once)."""
     key = (
         ROUTE_VERSION,
         model_fingerprint(model),
@@ -316,11 +361,12 @@ def _compiled(model: Model, man: Maneuver, rows: tuple[int, ...], steps) -> ca.F
         man.key(),
         rows,
         steps,
+        *((("folded", fold),) if fold else ()),
     )
     if key not in _LOADED:
         if len(_LOADED) > 8:
             _LOADED.clear()
-        traj = _trajectory(model, man, rows, steps)
+        traj = _trajectory(model, man, rows, steps, fold)
         _LOADED[key] = load_library([traj], repr(key), "icsus_traj")  # verified, or rebuilt
     return _LOADED[key]
 
@@ -401,14 +447,15 @@ def batch_signals(
     if not met:  # the base set itself cannot meet tol on any schedule: every variant to CVODES
         shape = (P.shape[1], len(SIGNALS), man.n_samples)
         return np.full(shape, np.nan), np.zeros(P.shape[1], dtype=bool)
-    f = _compiled(model, man, rows, steps)
+    fold = folded(P, pb)
+    f = _compiled(model, man, rows, steps, fold)
     S, err = _call(f, [P, Amag, X0], tol, man, len(SIGNALS), workers)
     ok = err <= 1.0
     todo = np.flatnonzero(~ok)
     for level in range(1, _LEVELS):  # variants the schedule does not satisfy: twice the steps
         if not todo.size:
             break
-        f = _compiled(model, man, rows, _refined(steps, level))
+        f = _compiled(model, man, rows, _refined(steps, level), fold)
         args = [P[:, todo], Amag[:, todo], X0[:, todo]]
         S[todo], err = _call(f, args, tol, man, len(SIGNALS), workers)
         ok[todo] = err <= 1.0
