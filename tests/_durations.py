@@ -7,6 +7,7 @@ hand-kept list; ``make test`` runs it as before. A test that is not in the file 
 since the last measurement) counts as fast until it is measured.
 
     python -m tests._durations RUN.xml tests/data/durations.json
+    python -m tests._durations --merge RUN.xml tests/data/durations.json   # keep the larger
 """
 
 from __future__ import annotations
@@ -47,11 +48,21 @@ def from_junit(xml: Path) -> dict[str, float]:
     return out
 
 
+def merged(old: dict[str, float], measured: dict[str, float]) -> dict[str, float]:
+    """Each test's larger figure of ``old`` and ``measured`` (a test the file does not list gets
+    its first one): a run on a fast host does not take a slow test's mark away."""
+    return {k: max(old.get(k, 0.0), measured.get(k, 0.0)) for k in sorted({*old, *measured})}
+
+
 def main(argv: list[str]) -> int:
+    merge = argv[:1] == ["--merge"]
+    argv = argv[1:] if merge else argv
     if len(argv) != 2:
-        print("usage: python -m tests._durations RUN.xml OUT.json", file=sys.stderr)
+        print("usage: python -m tests._durations [--merge] RUN.xml OUT.json", file=sys.stderr)
         return 2
     measured = from_junit(Path(argv[0]))
+    if merge:
+        measured = merged(load(Path(argv[1])), measured)
     kept = {k: round(v, 2) for k, v in sorted(measured.items()) if v >= KEEP_S}
     doc = {
         "about": "seconds per test (setup + call + teardown) of one `make durations` run "
@@ -59,6 +70,13 @@ def main(argv: list[str]) -> int:
         "slow_s": SLOW_S,
         "tests": kept,
     }
+    if merge:
+        doc["about"] = (
+            "seconds per test (setup + call + teardown), two xdist workers on the 2-core "
+            "machine: the largest figure of the runs merged in (python -m tests._durations "
+            "--merge RUN.xml OUT.json), so a run on a fast host keeps a slow test slow; "
+            "make durations rewrites it from one run (tests/_durations.py)"
+        )
     Path(argv[1]).write_text(json.dumps(doc, indent=1, sort_keys=False) + "\n")
     slow = sum(1 for v in kept.values() if v >= SLOW_S)
     print(f"{len(measured)} tests measured; {len(kept)} kept; {slow} at {SLOW_S} s or more")

@@ -4,6 +4,7 @@ of every axis among them, at most ``keep`` of them, the same ones every run."""
 from __future__ import annotations
 
 import itertools
+import json
 from types import SimpleNamespace
 
 from tests.conftest import representative
@@ -72,6 +73,31 @@ def test_measured_durations_mark_the_slow_ones_and_leave_the_rest():
     shipped = _durations.load()
     assert shipped and all(v >= _durations.KEEP_S for v in shipped.values())
     assert all(k.startswith("tests/test_") and "::" in k for k in shipped)
+
+
+def test_a_merged_run_keeps_the_larger_figure_and_adds_new_tests(tmp_path):
+    """``python -m tests._durations --merge``: a test measured faster on a quick host keeps its
+    larger figure (its slow mark), a slower figure replaces the old one, a new test is added."""
+    from tests import _durations
+
+    out = tmp_path / "durations.json"
+    out.write_text(json.dumps({"tests": {"tests/test_a.py::t": 5.0, "tests/test_a.py::u": 2.0}}))
+    xml = tmp_path / "run.xml"
+    xml.write_text(
+        "<testsuites><testsuite>"
+        '<testcase classname="tests.test_a" name="t" time="0.5"/>'
+        '<testcase classname="tests.test_a" name="u" time="3.0"/>'
+        '<testcase classname="tests.test_b" name="v" time="1.5"/>'
+        "</testsuite></testsuites>"
+    )
+    assert _durations.main(["--merge", str(xml), str(out)]) == 0
+    assert _durations.load(out) == {
+        "tests/test_a.py::t": 5.0,
+        "tests/test_a.py::u": 3.0,
+        "tests/test_b.py::v": 1.5,
+    }
+    assert _durations.main([str(xml), str(out)]) == 0  # without --merge: this run only
+    assert _durations.load(out)["tests/test_a.py::t"] == 0.5
 
 
 def test_the_dearest_modules_run_first_with_their_tests_in_order():
