@@ -104,6 +104,7 @@ def test_parameters_held_at_0_or_1_are_compiled_in_with_the_same_bits(monkeypatc
     """The elements the linear idealization leaves out (end stops at 0, unit blow-off ratios)
     are constants in the library: a third fewer operations and the bits of the general library.
     Planted: folding a parameter the variants vary (at its base value) changes the results."""
+    real = CS.folded
     p0, _ = (np.array(v) for v in SW.split_values(MODEL, MAN, SMOOTH))
     fold = CS.folded(p0[:, None], p0)
     folded_names = {MODEL.parameter_names[i] for i, _ in fold}
@@ -121,6 +122,16 @@ def test_parameters_held_at_0_or_1_are_compiled_in_with_the_same_bits(monkeypatc
     ic2 = MODEL.parameter_names.index("c2")
     monkeypatch.setattr(CS, "folded", lambda P, pb: ((ic2, float(pb[ic2])),))
     assert not np.array_equal(_eval(vals, SMOOTH, method="compiled"), got)
+    monkeypatch.setattr(CS, "folded", real)  # (undo would also drop the module's cache folder)
+    # a varied parameter at its base 0 in every row of one chunk: that chunk's library folds it,
+    # the other's does not, and the results are the bits of the whole batch
+    assert SMOOTH["prog"] == 0.0
+    grid = np.array([[0.0, PS["k1"]], [0.0, 1.1 * PS["k1"]], [2.0, PS["k1"]], [4.0, PS["k1"]]])
+    kw = dict(method="compiled", tol=TOL)
+    whole = SW.evaluate(MODEL, SMOOTH, ["prog", "k1"], grid, MAN, METRICS, chunk=4, **kw)
+    parts = SW.evaluate(MODEL, SMOOTH, ["prog", "k1"], grid, MAN, METRICS, chunk=2, **kw)
+    np.testing.assert_array_equal(parts, whole)
+    assert not np.array_equal(whole[2], whole[0])  # the progressive rate acts
 
 
 @pytest.mark.slow
