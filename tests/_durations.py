@@ -64,19 +64,16 @@ def main(argv: list[str]) -> int:
     if merge:
         measured = merged(load(Path(argv[1])), measured)
     kept = {k: round(v, 2) for k, v in sorted(measured.items()) if v >= KEEP_S}
-    doc = {
-        "about": "seconds per test (setup + call + teardown) of one `make durations` run "
-        "(two xdist workers on the 2-core machine); tests/_durations.py",
-        "slow_s": SLOW_S,
-        "tests": kept,
-    }
-    if merge:
-        doc["about"] = (
-            "seconds per test (setup + call + teardown), two xdist workers on the 2-core "
-            "machine: the largest figure of the runs merged in (python -m tests._durations "
-            "--merge RUN.xml OUT.json), so a run on a fast host keeps a slow test slow; "
-            "make durations rewrites it from one run (tests/_durations.py)"
-        )
+    about = (
+        "seconds per test (setup + call + teardown), two xdist workers on the 2-core "
+        "machine: the largest figure of the runs merged in (python -m tests._durations "
+        "--merge RUN.xml OUT.json), so a run on a fast host keeps a slow test slow; "
+        "make durations rewrites it from one run (tests/_durations.py)"
+        if merge
+        else "seconds per test (setup + call + teardown) of one `make durations` run "
+        "(two xdist workers on the 2-core machine); tests/_durations.py"
+    )
+    doc = {"about": about, "slow_s": SLOW_S, "tests": kept}
     Path(argv[1]).write_text(json.dumps(doc, indent=1, sort_keys=False) + "\n")
     slow = sum(1 for v in kept.values() if v >= SLOW_S)
     print(f"{len(measured)} tests measured; {len(kept)} kept; {slow} at {SLOW_S} s or more")

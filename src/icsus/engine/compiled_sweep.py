@@ -101,9 +101,7 @@ def folded(P: np.ndarray, p_base: np.ndarray) -> Fold:
     ``P`` (parameters x variants), compiled in as constants."""
     P, pb = np.asarray(P, dtype=float), np.asarray(p_base, dtype=float)
     return tuple(
-        (i, float(v))
-        for i, v in enumerate(pb)
-        if v in _FOLDED_VALUES and (P.shape[1] == 0 or bool((P[i] == v).all()))
+        (i, float(v)) for i, v in enumerate(pb) if v in _FOLDED_VALUES and bool((P[i] == v).all())
     )
 
 
